@@ -1,0 +1,9 @@
+# One executable; each subcommand file registers itself (cli/command.h).
+add_executable(bikestab
+  main.cpp
+  command.cpp
+  engine_commands.cpp
+)
+target_link_libraries(bikestab PRIVATE bikestab::core)
+bikestab_warnings(bikestab)
+install(TARGETS bikestab RUNTIME DESTINATION bin)

@@ -1,0 +1,219 @@
+#include "core/roots.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace bikestab {
+
+namespace {
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+// Largest real root of m^3 + A m^2 + B m + C.
+double largest_cubic_root(double A, double B, double C) {
+  const double P = B - A * A / 3;
+  const double Q = 2 * A * A * A / 27 - A * B / 3 + C;
+  const double D = Q * Q / 4 + P * P * P / 27;
+  double t;
+  if (D > 0) {
+    const double sq = std::sqrt(D);
+    const double u = std::cbrt(Q > 0 ? -Q / 2 - sq : -Q / 2 + sq);
+    t = (u != 0) ? u - P / (3 * u) : 0.0;
+  } else if (P < 0) {
+    const double r = std::sqrt(-P / 3);
+    const double arg = std::clamp(-Q / (2 * r * r * r), -1.0, 1.0);
+    t = 2 * r * std::cos(std::acos(arg) / 3);
+  } else {
+    t = 0;
+  }
+  double m = t - A / 3;
+  // Newton polish on the undepressed cubic.
+  for (int it = 0; it < 4; ++it) {
+    const double f = ((m + A) * m + B) * m + C;
+    const double df = (3 * m + 2 * A) * m + B;
+    if (df == 0) break;
+    const double step = f / df;
+    m -= step;
+    if (std::abs(step) <= 4 * kEps * std::abs(m)) break;
+  }
+  return m;
+}
+
+// Newton polishing on the quartic; keeps the better of the start and the result.
+template <class S>
+S polish(const std::array<double, 5>& a, S x) {
+  auto eval = [&](S z, S& df) {
+    S f = a[0];
+    df = S(0);
+    for (int i = 1; i < 5; ++i) {
+      df = df * z + f;
+      f = f * z + a[i];
+    }
+    return f;
+  };
+  S df;
+  double best = std::abs(eval(x, df));
+  for (int it = 0; it < 6 && best > 0; ++it) {
+    if (df == S(0)) break;
+    const S step = eval(x, df) / df;
+    const S next = x - step;
+    S dnext;
+    const double fnext = std::abs(eval(next, dnext));
+    if (!(fnext < best)) break;
+    x = next;
+    best = fnext;
+    eval(x, df);
+    if (std::abs(step) <= kEps * std::abs(x)) break;
+  }
+  return x;
+}
+
+// Roots of y^2 + P y + Q appended to out (shifted by `shift`), reals or one conjugate pair.
+void quadratic(double P, double Q, double shift, const std::array<double, 5>& a, QuarticRoots& out,
+               std::array<double, 4>& reals, int& nreal) {
+  const double disc = P * P - 4 * Q;
+  if (disc >= 0) {
+    const double sq = std::sqrt(disc);
+    const double t = -0.5 * (P + (P >= 0 ? sq : -sq));
+    const double y1 = t;
+    const double y2 = (t != 0) ? Q / t : 0.0;
+    reals[nreal++] = polish(a, y1 + shift);
+    reals[nreal++] = polish(a, y2 + shift);
+  } else {
+    std::complex<double> z(-P / 2 + shift, std::sqrt(-disc) / 2);
+    z = polish(a, z);
+    if (z.imag() == 0) {  // polishing landed on the real axis: a double real root
+      reals[nreal++] = z.real();
+      reals[nreal++] = z.real();
+      return;
+    }
+    const int k = 2 * out.pairs++;
+    out.s[k] = std::complex<double>(z.real(), std::abs(z.imag()));
+    out.s[k + 1] = std::conj(out.s[k]);
+  }
+}
+
+}  // namespace
+
+QuarticRoots quartic_roots(const std::array<double, 5>& a) {
+  const double b = a[1] / a[0], c = a[2] / a[0], d = a[3] / a[0], e = a[4] / a[0];
+  // Depressed quartic y^4 + p y^2 + q y + r, s = y - b/4.
+  const double shift = -b / 4;
+  const double b2 = b * b;
+  const double p = c - 3 * b2 / 8;
+  const double q = d - b * c / 2 + b2 * b / 8;
+  const double r = e - b * d / 4 + b2 * c / 16 - 3 * b2 * b2 / 256;
+
+  QuarticRoots out;
+  std::array<double, 4> reals{};
+  int nreal = 0;
+  const double m = (q != 0) ? largest_cubic_root(p, p * p / 4 - r, -q * q / 8) : 0.0;
+  if (m > 0) {
+    // (y^2 - s y + p/2 + m + q/(2s)) (y^2 + s y + p/2 + m - q/(2s)), s = sqrt(2m).
+    const double s = std::sqrt(2 * m);
+    quadratic(-s, p / 2 + m + q / (2 * s), shift, a, out, reals, nreal);
+    quadratic(s, p / 2 + m - q / (2 * s), shift, a, out, reals, nreal);
+  } else {
+    // Biquadratic in y: z^2 + p z + r with z = y^2.
+    const std::complex<double> disc = std::sqrt(std::complex<double>(p * p - 4 * r, 0));
+    for (const std::complex<double> z : {(-p + disc) / 2.0, (-p - disc) / 2.0}) {
+      const std::complex<double> y = std::sqrt(z);
+      if (z.imag() == 0 && z.real() >= 0) {
+        reals[nreal++] = polish(a, y.real() + shift);
+        reals[nreal++] = polish(a, -y.real() + shift);
+      } else {
+        // y^2 = z gives y and -y; for a real quartic the pairs are conj(y) and -conj(y).
+        for (const std::complex<double> root : {y + shift, -y + shift}) {
+          const std::complex<double> pz = polish(a, root);
+          if (pz.imag() > 0 || (pz.imag() == 0 && root.imag() > 0)) {
+            if (pz.imag() == 0) {
+              reals[nreal++] = pz.real();
+              reals[nreal++] = pz.real();
+            } else {
+              const int k = 2 * out.pairs++;
+              out.s[k] = pz;
+              out.s[k + 1] = std::conj(pz);
+            }
+          }
+        }
+      }
+    }
+  }
+  // Insertion sort of the (at most four) real roots, ascending.
+  for (int i = 1; i < nreal; ++i)
+    for (int j = i; j > 0 && reals[j] < reals[j - 1]; --j) std::swap(reals[j], reals[j - 1]);
+  for (int i = 0; i < nreal && 2 * out.pairs + i < 4; ++i) out.s[2 * out.pairs + i] = reals[i];
+  return out;
+}
+
+long double root_bound(const std::vector<long double>& c) {
+  const long double lead = std::abs(c.back());
+  long double m = 0;
+  for (std::size_t i = 0; i + 1 < c.size(); ++i) m = std::max(m, std::abs(c[i]) / lead);
+  return 1 + m;
+}
+
+namespace {
+
+long double horner(const std::vector<long double>& c, long double x) {
+  long double acc = c.back();
+  for (std::size_t i = c.size() - 1; i-- > 0;) acc = acc * x + c[i];
+  return acc;
+}
+
+// The one root of a monotone polynomial inside [lo, hi] whose ends have opposite signs.
+long double bracketed_root(const std::vector<long double>& c, const std::vector<long double>& dc,
+                           long double lo, long double hi, long double flo) {
+  long double x = 0.5L * (lo + hi);
+  for (int it = 0; it < 200; ++it) {
+    const long double f = horner(c, x);
+    if (f == 0) return x;
+    if ((f < 0) == (flo < 0)) lo = x;
+    else hi = x;
+    const long double df = horner(dc, x);
+    long double next = (df != 0) ? x - f / df : 0.5L * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5L * (lo + hi);
+    if (std::abs(next - x) <= 2 * std::numeric_limits<long double>::epsilon() * std::abs(x) || next == x)
+      return next;
+    x = next;
+  }
+  return x;
+}
+
+}  // namespace
+
+std::vector<long double> real_roots(std::vector<long double> c, long double lo, long double hi) {
+  while (!c.empty() && c.back() == 0) c.pop_back();
+  if (c.size() <= 1) return {};
+  if (c.size() == 2) {
+    const long double x = -c[0] / c[1];
+    if (x >= lo && x <= hi) return {x};
+    return {};
+  }
+  std::vector<long double> dc(c.size() - 1);
+  for (std::size_t i = 1; i < c.size(); ++i) dc[i - 1] = c[i] * static_cast<long double>(i);
+
+  // Pieces of monotonicity: lo, the derivative's roots inside, hi.
+  std::vector<long double> knots = {lo};
+  for (long double x : real_roots(dc, lo, hi))
+    if (x > knots.back()) knots.push_back(x);
+  if (hi > knots.back()) knots.push_back(hi);
+
+  std::vector<long double> roots;
+  long double fprev = horner(c, knots[0]);
+  if (fprev == 0) roots.push_back(knots[0]);
+  for (std::size_t i = 1; i < knots.size(); ++i) {
+    const long double f = horner(c, knots[i]);
+    if (f == 0) {
+      if (roots.empty() || roots.back() != knots[i]) roots.push_back(knots[i]);
+    } else if (fprev != 0 && (f < 0) != (fprev < 0)) {
+      roots.push_back(bracketed_root(c, dc, knots[i - 1], knots[i], fprev));
+    }
+    fprev = f;
+  }
+  return roots;
+}
+
+}  // namespace bikestab

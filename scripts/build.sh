@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Configures and builds one flavour: scripts/build.sh release|sanitize  -> build/<flavour>
+set -euo pipefail
+cd "$(dirname "$0")/.."
+flavour="${1:-release}"
+jobs="${BIKESTAB_JOBS:-$(nproc)}"
+case "$flavour" in
+  release)  args=(-DCMAKE_BUILD_TYPE=Release) ;;
+  sanitize) args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DBIKESTAB_SANITIZE=ON -DBIKESTAB_BUILD_BENCHMARKS=OFF) ;;
+  *) echo "usage: scripts/build.sh release|sanitize" >&2; exit 2 ;;
+esac
+cmake -S . -B "build/$flavour" -G Ninja -DBIKESTAB_WERROR=ON "${args[@]}" >/dev/null
+cmake --build "build/$flavour" -j "$jobs"

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Installs the Debian packages bikestab needs, and only those that are missing.
+# The single list of the project's dependencies. Idempotent and non-interactive.
+#   scripts/deps.sh            build + test dependencies
+#   scripts/deps.sh --bench    also the benchmark tools (wrk, hyperfine)
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config git ca-certificates
+  libeigen3-dev          # Eigen 3.4, incl. unsupported/Eigen/AutoDiff
+  libnlopt-cxx-dev       # NLopt C++ API
+  nlohmann-json3-dev     # JSON
+  libsqlite3-dev         # SQLite 3
+  libcpp-httplib-dev     # HTTP server (shared library, see docs/ARCHITECTURE.md)
+  libgtest-dev           # GoogleTest
+  libbenchmark-dev       # Google Benchmark
+)
+if [[ "${1:-}" == "--bench" ]]; then
+  packages+=(wrk hyperfine)
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if ((${#missing[@]} == 0)); then
+  echo "deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "deps: installing ${missing[*]}"
+sudo=""
+if [[ $(id -u) -ne 0 ]]; then sudo="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -qq
+$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+echo "deps: done"
