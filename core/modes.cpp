@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <tuple>
 
 namespace bikestab {
 
@@ -117,8 +118,8 @@ double closest_real_pair(const QuarticRoots& r) {
   return s;
 }
 
-// Rank (0..2) of a double root s_d among the four roots at speed v: how many of the other two
-// roots lie below it. nullopt when the other two are complex.
+// Rank (0..2) of a double root s_d among the real roots at speed v: how many of the other two
+// roots are real and lie below it (0 when the other two are a complex pair).
 std::optional<int> double_root_rank(const BasicCharPoly<long double>& p, double v, double s_d) {
   if (!std::isfinite(s_d)) return std::nullopt;
   const auto a = p.at(static_cast<long double>(v));
@@ -126,7 +127,7 @@ std::optional<int> double_root_rank(const BasicCharPoly<long double>& p, double 
   const long double sd = s_d;
   const long double c0 = a[0], c1 = a[1] + 2 * sd * c0, c2 = a[2] + 2 * sd * c1 - sd * sd * c0;
   const long double disc = c1 * c1 - 4 * c0 * c2;
-  if (disc < 0) return std::nullopt;
+  if (disc < 0) return 0;
   const long double sq = std::sqrt(disc);
   const long double r1 = (-c1 - sq) / (2 * c0), r2 = (-c1 + sq) / (2 * c0);
   return static_cast<int>(r1 < sd) + static_cast<int>(r2 < sd);
@@ -137,43 +138,124 @@ std::array<double, 5> to_double(const std::array<long double, 5>& a) {
           static_cast<double>(a[3]), static_cast<double>(a[4])};
 }
 
-std::array<Mode, 4> labels(const QuarticRoots& r, const ModeStructure* structure, double v) {
+std::array<Mode, 4> fallback_labels(const std::array<std::complex<double>, 4>& s) {
   std::array<Mode, 4> out{};
-  if (r.pairs == 2) {
-    out.fill(Mode::oscillatory);
-    return out;
-  }
-  if (r.pairs == 1) {
-    out = {Mode::weave, Mode::weave, Mode::castor, Mode::capsize};  // reals stored ascending
-    return out;
-  }
-  std::optional<int> rank;
-  if (structure) {
-    const auto& segs = structure->segments;
-    // The segment holding v, then the nearest four-real one with a known rank.
-    std::size_t k = 0;
-    while (k + 1 < segs.size() && v >= segs[k].to) ++k;
-    if (!segs.empty()) {
-      if (segs[k].pairs == 0) {
-        rank = segs[k].weave_rank;
-      } else {
-        const bool below = k > 0 && segs[k - 1].pairs == 0 && segs[k - 1].weave_rank;
-        const bool above = k + 1 < segs.size() && segs[k + 1].pairs == 0 && segs[k + 1].weave_rank;
-        if (below && (!above || v - segs[k].from <= segs[k].to - v)) rank = segs[k - 1].weave_rank;
-        else if (above) rank = segs[k + 1].weave_rank;
-      }
-    }
-  }
-  if (!rank) {
-    for (int i = 0; i < 4; ++i) out[i] = r.s[i].real() < 0 ? Mode::stable_real : Mode::unstable_real;
-    return out;
-  }
-  int others = 0;
-  for (int i = 0; i < 4; ++i) {
-    if (i == *rank || i == *rank + 1) out[i] = Mode::weave;
-    else out[i] = (others++ == 0) ? Mode::castor : Mode::capsize;
-  }
+  for (int i = 0; i < 4; ++i)
+    out[i] = s[i].imag() != 0 ? Mode::oscillatory : (s[i].real() < 0 ? Mode::stable_real : Mode::unstable_real);
   return out;
+}
+
+QuarticRoots roots_at(const BasicCharPoly<long double>& p, double v) { return quartic_roots(to_double(p.at(v))); }
+
+// Follows the two upper roots of a two-pair segment from (v0, z0) to v1 by small steps,
+// matching by nearness; returns the upper roots at v1 in the order of z0.
+std::array<std::complex<double>, 2> follow_pairs(const BasicCharPoly<long double>& p, double v0,
+                                                  std::array<std::complex<double>, 2> z, double v1) {
+  constexpr int kSteps = 200;
+  for (int k = 1; k <= kSteps; ++k) {
+    const double v = v0 + (v1 - v0) * k / kSteps;
+    const QuarticRoots r = roots_at(p, v);
+    if (r.pairs != 2) continue;  // at an edge, by round-off
+    const auto a = r.s[0], b = r.s[2];
+    if (std::abs(a - z[0]) + std::abs(b - z[1]) <= std::abs(a - z[1]) + std::abs(b - z[0])) z = {a, b};
+    else z = {b, a};
+  }
+  return z;
+}
+
+// Labels of roots r (canonical order) at speed v inside a segment whose labels are known.
+std::array<Mode, 4> segment_labels(const BasicCharPoly<long double>& p, const ModeStructure::Segment& seg,
+                                   const QuarticRoots& r, double v) {
+  if (seg.pairs < 2) return seg.order;
+  const auto z = follow_pairs(p, seg.ref_speed, seg.ref_upper, v);
+  // z[0] is the pair labelled order[0..1]; is it r.s[0] or r.s[2]?
+  if (std::abs(z[0] - r.s[0]) <= std::abs(z[0] - r.s[2])) return seg.order;
+  return {seg.order[2], seg.order[3], seg.order[0], seg.order[1]};
+}
+
+// Inherits the labels of segment A into its neighbour B across the meeting at speed d with real
+// double root s_d. A's labels are read at vA, a speed inside A close to d; vB likewise in B.
+void inherit(const BasicCharPoly<long double>& p, const ModeStructure::Segment& A, ModeStructure::Segment& B,
+             double d, double s_d, double vA, double vB) {
+  const std::optional<int> rank = double_root_rank(p, d, s_d);
+  const QuarticRoots ra = roots_at(p, vA), rb = roots_at(p, vB);
+  if (!rank || ra.pairs != A.pairs || rb.pairs != B.pairs || std::abs(A.pairs - B.pairs) != 1) return;
+  const auto la = segment_labels(p, A, ra, vA);
+  std::vector<Mode> a_pairs(la.begin(), la.begin() + 2 * A.pairs), a_reals(la.begin() + 2 * A.pairs, la.end());
+  std::vector<Mode> b_pairs, b_reals;
+  if (B.pairs > A.pairs) {
+    // Two of A's real roots, adjacent at ranks rank, rank + 1, become a pair.
+    const Mode lo = a_reals[*rank], hi = a_reals[*rank + 1];
+    b_reals = a_reals;
+    b_reals.erase(b_reals.begin() + *rank, b_reals.begin() + *rank + 2);
+    if (B.pairs == 1) {
+      b_pairs = {lo, hi};
+    } else {
+      // Two pairs in B: the new one is the pair with the smaller |im| just after the meeting.
+      const bool new_first = std::abs(rb.s[0].imag()) < std::abs(rb.s[2].imag());
+      b_pairs = new_first ? std::vector<Mode>{lo, hi, a_pairs[0], a_pairs[1]}
+                          : std::vector<Mode>{a_pairs[0], a_pairs[1], lo, hi};
+    }
+  } else {
+    // One of A's pairs (the one with the smaller |im| just before the meeting) becomes two real
+    // roots at ranks rank, rank + 1 in B.
+    std::size_t meeting = 0;
+    if (A.pairs == 2 && std::abs(ra.s[2].imag()) < std::abs(ra.s[0].imag())) meeting = 2;
+    const Mode up = a_pairs[meeting], down = a_pairs[meeting + 1];
+    if (A.pairs == 2) b_pairs = {a_pairs[2 - meeting], a_pairs[3 - meeting]};
+    b_reals = a_reals;
+    b_reals.insert(b_reals.begin() + *rank, {up, down});
+  }
+  for (std::size_t i = 0; i < b_pairs.size(); ++i) B.order[i] = b_pairs[i];
+  for (std::size_t i = 0; i < b_reals.size(); ++i) B.order[b_pairs.size() + i] = b_reals[i];
+  if (B.pairs == 2) {
+    B.ref_speed = vB;
+    B.ref_upper = {rb.s[0], rb.s[2]};
+  }
+  B.known = true;
+}
+
+// A speed inside segment `seg`, near its edge at `edge`.
+double near_edge(const ModeStructure::Segment& seg, double edge) {
+  const double len = std::isfinite(seg.to) ? seg.to - seg.from : std::max(1.0, seg.from);
+  const double eps = 1e-6 * len;
+  return edge == seg.from ? edge + eps : edge - eps;
+}
+
+void assign_labels(ModeStructure& st) {
+  auto& segs = st.segments;
+  int anchor = -1;
+  for (int k = 0; k < static_cast<int>(segs.size()); ++k)
+    if (segs[k].pairs == 1) anchor = k;
+  if (anchor < 0) return;
+  segs[anchor].order = {Mode::weave, Mode::weave, Mode::castor, Mode::capsize};
+  segs[anchor].known = true;
+  for (int k = anchor + 1; k < static_cast<int>(segs.size()) && segs[k - 1].known; ++k) {
+    const double d = segs[k - 1].to;
+    inherit(st.poly, segs[k - 1], segs[k], d, segs[k - 1].meet_root, near_edge(segs[k - 1], d), near_edge(segs[k], d));
+  }
+  for (int k = anchor - 1; k >= 0 && segs[k + 1].known; --k) {
+    const double d = segs[k].to;
+    inherit(st.poly, segs[k + 1], segs[k], d, segs[k].meet_root, near_edge(segs[k + 1], d), near_edge(segs[k], d));
+  }
+}
+
+// Labels at speed v for roots in canonical order.
+std::array<Mode, 4> labels(const QuarticRoots& r, const ModeStructure& st, double v) {
+  const auto& segs = st.segments;
+  if (segs.empty()) return fallback_labels(r.s);
+  std::size_t k = 0;
+  while (k + 1 < segs.size() && v >= segs[k].to) ++k;
+  // Right at an edge round-off may show the neighbour's structure: use that neighbour.
+  if (segs[k].pairs != r.pairs) {
+    const bool below = k > 0 && segs[k - 1].pairs == r.pairs;
+    const bool above = k + 1 < segs.size() && segs[k + 1].pairs == r.pairs;
+    if (below && (!above || v - segs[k].from <= segs[k].to - v)) --k;
+    else if (above) ++k;
+    else return fallback_labels(r.s);
+  }
+  if (!segs[k].known) return fallback_labels(r.s);
+  return segment_labels(st.poly, segs[k], r, v);
 }
 
 // Null vector of M s^2 + v C1 s + K, scaled so that its larger component is 1.
@@ -202,59 +284,80 @@ void eigenvector(const Canonical& m, double v, std::complex<double> s, std::comp
 
 }  // namespace
 
+std::array<Mode, 4> label_roots(std::array<std::complex<double>, 4> s, const ModeStructure* structure, double v) {
+  // Canonical order, whatever order the roots come in: complex with im > 0 first, each followed
+  // by its conjugate, then the reals ascending.
+  std::array<int, 4> idx = {0, 1, 2, 3};
+  auto key = [&](int i) {
+    const auto z = s[i];
+    const bool real = z.imag() == 0;
+    return std::make_tuple(real, real ? z.real() : -std::abs(z.imag()), z.real(), -z.imag());
+  };
+  std::sort(idx.begin(), idx.end(), [&](int a, int b) { return key(a) < key(b); });
+  QuarticRoots sorted;
+  for (int i = 0; i < 4; ++i) {
+    sorted.s[i] = s[idx[i]];
+    if (sorted.s[i].imag() > 0) ++sorted.pairs;
+  }
+  const auto sorted_modes = structure ? labels(sorted, *structure, v) : fallback_labels(sorted.s);
+  std::array<Mode, 4> out{};
+  for (int i = 0; i < 4; ++i) out[idx[i]] = sorted_modes[i];
+  return out;
+}
+
 ModeStructure mode_structure(const Canonical& m) {
-  const auto pl = long_char_poly(m);
-  const LPoly D = discriminant(pl);
   ModeStructure out;
+  out.poly = long_char_poly(m);
+  const auto& pl = out.poly;
 
   // Candidate speeds: positive roots of the discriminant in u, polished on the double root.
-  std::vector<long double> Dc = D;
-  while (!Dc.empty() && Dc.back() == 0) Dc.pop_back();
+  std::vector<long double> D = discriminant(pl);
+  while (!D.empty() && D.back() == 0) D.pop_back();
   std::vector<DoubleRoot> meets;
-  if (Dc.size() > 1) {
-    for (long double u : real_roots(Dc, 0.0L, root_bound(Dc))) {
+  if (D.size() > 1) {
+    for (long double u : real_roots(D, 0.0L, root_bound(D))) {
       if (!(u > 0)) continue;
       const double v0 = std::sqrt(static_cast<double>(u));
-      const auto r = quartic_roots(to_double(pl.at(v0)));
-      meets.push_back(polish_double_root(pl, closest_real_pair(r), v0));
+      meets.push_back(polish_double_root(pl, closest_real_pair(roots_at(pl, v0)), v0));
     }
   }
   std::sort(meets.begin(), meets.end(), [](auto& x, auto& y) { return x.v < y.v; });
 
-  auto pairs_at = [&](double v) { return quartic_roots(to_double(pl.at(v))).pairs; };
-  const DoubleRoot none{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()};
+  // Segments between meetings; a meeting that changes nothing (a touch) is merged away.
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
   double from = 0;
-  std::vector<DoubleRoot> edges;  // the meeting between segments[i] and segments[i+1]
   for (std::size_t i = 0; i <= meets.size(); ++i) {
-    const double to = i < meets.size() ? meets[i].v : std::numeric_limits<double>::infinity();
+    const double to = i < meets.size() ? meets[i].v : inf;
+    const double root = i < meets.size() ? meets[i].s : nan;
     if (!(to > from)) continue;
-    const double probe = std::isfinite(to) ? 0.5 * (from + to) : 2 * from + 1;
-    const int pairs = pairs_at(probe);
+    const int pairs = roots_at(pl, std::isfinite(to) ? 0.5 * (from + to) : 2 * from + 1).pairs;
     if (!out.segments.empty() && out.segments.back().pairs == pairs) {
-      out.segments.back().to = to;  // a meeting that changes nothing (tangency, complex roots)
-      edges.back() = i < meets.size() ? meets[i] : none;
+      out.segments.back().to = to;
+      out.segments.back().meet_root = root;
     } else {
-      out.segments.push_back({from, to, pairs, std::nullopt});
-      edges.push_back(i < meets.size() ? meets[i] : none);
+      ModeStructure::Segment seg;
+      seg.from = from;
+      seg.to = to;
+      seg.pairs = pairs;
+      seg.meet_root = root;
+      out.segments.push_back(seg);
     }
     from = to;
   }
+  assign_labels(out);
 
-  // Ranks of the weave pair in four-real segments, from the neighbouring birth (prefer above).
-  auto rank_at_edge = [&](std::size_t e) -> std::optional<int> {
-    if (e >= edges.size() || !std::isfinite(edges[e].v)) return std::nullopt;
-    return double_root_rank(pl, edges[e].v, edges[e].s);
-  };
-  for (std::size_t k = 0; k < out.segments.size(); ++k) {
-    auto& seg = out.segments[k];
-    if (seg.pairs != 0) continue;
-    const bool above = k + 1 < out.segments.size() && out.segments[k + 1].pairs == 1;
-    const bool below = k > 0 && out.segments[k - 1].pairs == 1;
-    if (above) seg.weave_rank = rank_at_edge(k);
-    if (!seg.weave_rank && below) seg.weave_rank = rank_at_edge(k - 1);
-    if (above && !out.weave_birth_speed && std::isfinite(edges[k].s)) {
-      out.weave_birth_speed = edges[k].v;
-      out.weave_birth_root = edges[k].s;
+  // The weave birth: the lowest meeting where two real roots labelled weave become the pair.
+  for (std::size_t k = 0; k + 1 < out.segments.size(); ++k) {
+    const auto& lo = out.segments[k];
+    const auto& hi = out.segments[k + 1];
+    if (!lo.known || !hi.known || hi.pairs != lo.pairs + 1 || !std::isfinite(lo.meet_root)) continue;
+    const bool weave_pair_above = (hi.order[0] == Mode::weave && hi.order[1] == Mode::weave) ||
+                                  (hi.pairs == 2 && hi.order[2] == Mode::weave && hi.order[3] == Mode::weave);
+    const bool weave_pair_below = lo.pairs == 1 && lo.order[0] == Mode::weave;
+    if (weave_pair_above && !weave_pair_below) {
+      out.weave_birth_speed = lo.to;
+      out.weave_birth_root = lo.meet_root;
+      break;
     }
   }
   return out;
@@ -267,11 +370,11 @@ EigenResult eigen_at(const Canonical& m, double v, const ModeStructure* structur
 EigenResult eigen_at(const Canonical& m, const CharPoly& p, double v, const ModeStructure* structure) {
   const QuarticRoots r = quartic_roots(p.at(v));
   std::optional<ModeStructure> computed;
-  if (r.pairs == 0 && !structure) {
+  if (!structure) {
     computed = mode_structure(m);
     structure = &*computed;
   }
-  const auto mode = labels(r, structure, v);
+  const auto mode = labels(r, *structure, v);
   EigenResult out;
   out.speed = v;
   out.stable = true;

@@ -1,0 +1,55 @@
+// The closed-form matrices against the 40-digit values of Meijaard et al. (2007).
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+
+#include "core/canonical.h"
+#include "test_support.h"
+
+namespace bikestab {
+namespace {
+
+using test::digits;
+using test::kPublished;
+
+TEST(Canonical, BenchmarkMatricesMatchFortyDigitValues) {
+  const auto ref = test::reference()["canonical_digits40"];
+  const Canonical m = canonical_matrices(test::preset("benchmark"));
+  const std::pair<const char*, const Mat2<double>*> mats[] = {{"M", &m.M}, {"C1", &m.C1}, {"K0", &m.K0}, {"K2", &m.K2}};
+  for (const auto& [name, A] : mats)
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j)
+        EXPECT_NEAR((*A)(i, j), static_cast<double>(digits(ref[name][i][j])), kPublished) << name << "(" << i << "," << j << ")";
+  EXPECT_EQ(m.g, 9.81);
+}
+
+TEST(Canonical, MassAndGravityStiffnessAreSymmetricAndMassIsPositiveDefinite) {
+  for (const auto& p : presets()) {
+    if (p.parametrisation != "benchmark") continue;
+    const Canonical m = canonical_matrices(p.params);
+    EXPECT_EQ(m.M(0, 1), m.M(1, 0)) << p.name;
+    EXPECT_EQ(m.K0(0, 1), m.K0(1, 0)) << p.name;
+    EXPECT_GT(m.M(0, 0), 0) << p.name;
+    EXPECT_GT(m.M.determinant(), 0) << p.name;
+    EXPECT_EQ(m.K2(0, 0), 0) << p.name;
+    EXPECT_EQ(m.K2(1, 0), 0) << p.name;
+    EXPECT_EQ(m.C1(0, 0), 0) << p.name;
+  }
+}
+
+// A two-mass skate: wheels of zero radius, mass and inertia. The closed form must stay finite
+// (the gyroscopic terms are zero, not 0/0).
+TEST(Canonical, ZeroRadiusWheelsGiveFiniteMatrices) {
+  Params p = test::preset("benchmark");
+  p.rR = p.rF = 0;
+  p.mR = p.mF = 0;
+  p.IRxx = p.IRyy = p.IFxx = p.IFyy = 0;
+  ASSERT_TRUE(check(p).empty());
+  const Canonical m = canonical_matrices(p);
+  for (const auto* A : {&m.M, &m.C1, &m.K0, &m.K2}) EXPECT_TRUE(A->allFinite());
+  // With no spin inertia, C1(1,0) = -(mu ST + SF cos lam) is zero.
+  EXPECT_EQ(m.C1(1, 0), 0);
+}
+
+}  // namespace
+}  // namespace bikestab
