@@ -21,19 +21,28 @@ std::string_view mode_name(Mode m) {
 
 namespace {
 
-using LPoly = std::vector<long double>;  // coefficients in u, lowest first
+// A polynomial in u of degree <= 6, coefficients lowest first (fixed size: no allocation).
+struct LPoly {
+  std::array<long double, 7> c{};
+  int n = 0;  // degree + 1
+  LPoly() = default;
+  LPoly(std::initializer_list<long double> init) : n(static_cast<int>(init.size())) {
+    std::copy(init.begin(), init.end(), c.begin());
+  }
+};
 
 LPoly operator*(const LPoly& a, const LPoly& b) {
-  LPoly out(a.size() + b.size() - 1, 0.0L);
-  for (std::size_t i = 0; i < a.size(); ++i)
-    for (std::size_t j = 0; j < b.size(); ++j) out[i + j] += a[i] * b[j];
+  LPoly out;
+  out.n = a.n + b.n - 1;
+  for (int i = 0; i < a.n; ++i)
+    for (int j = 0; j < b.n; ++j) out.c[i + j] += a.c[i] * b.c[j];
   return out;
 }
 
 // acc += k u^shift * term
 void add_term(LPoly& acc, long double k, int shift, const LPoly& term) {
-  if (acc.size() < term.size() + shift) acc.resize(term.size() + shift, 0.0L);
-  for (std::size_t i = 0; i < term.size(); ++i) acc[i + shift] += k * term[i];
+  acc.n = std::max(acc.n, term.n + shift);
+  for (int i = 0; i < term.n; ++i) acc.c[i + shift] += k * term.c[i];
 }
 
 BasicCharPoly<long double> long_char_poly(const Canonical& m) {
@@ -68,6 +77,25 @@ LPoly discriminant(const BasicCharPoly<long double>& p) {
   return D;
 }
 
+long double eval(const LPoly& p, long double u) {
+  long double acc = 0;
+  for (int i = p.n - 1; i >= 0; --i) acc = acc * u + p.c[i];
+  return acc;
+}
+
+// Number of complex pairs at speed v from the signs of the discriminant D and of the quartic's
+// P = 8ac - 3b^2 and D2 = 64a^3e - 16a^2c^2 + 16ab^2c - 16a^2bd - 3b^4: D < 0 one pair; D > 0
+// four real roots when P < 0 and D2 < 0, else two pairs.
+int pair_count(const BasicCharPoly<long double>& p, const LPoly& disc, double v) {
+  const long double D = eval(disc, static_cast<long double>(v) * v);
+  if (D < 0) return 1;
+  const auto a = p.at(static_cast<long double>(v));
+  const long double P = 8 * a[0] * a[2] - 3 * a[1] * a[1];
+  const long double D2 = 64 * a[0] * a[0] * a[0] * a[4] - 16 * a[0] * a[0] * a[2] * a[2] +
+                         16 * a[0] * a[1] * a[1] * a[2] - 16 * a[0] * a[0] * a[1] * a[3] - 3 * a[1] * a[1] * a[1] * a[1];
+  return (P < 0 && D2 < 0) ? 0 : 2;
+}
+
 struct DoubleRoot {
   double v;
   double s;  // NaN when the meeting roots are not real
@@ -98,7 +126,7 @@ DoubleRoot polish_double_root(const BasicCharPoly<long double>& p, double s0, do
     s -= ds;
     v -= dv;
     if (!(std::isfinite(s) && std::isfinite(v))) return {v0, std::numeric_limits<double>::quiet_NaN()};
-    if (std::abs(dv) <= 1e-17L * std::abs(v) && std::abs(ds) <= 1e-17L * (1 + std::abs(s))) break;
+    if (std::abs(dv) <= 1e-16L * std::abs(v) && std::abs(ds) <= 1e-16L * (1 + std::abs(s))) break;
   }
   if (!(v > 0) || std::abs(v - v0) > 1e-3 * (1 + v0)) return {v0, std::numeric_limits<double>::quiet_NaN()};
   return {static_cast<double>(v), static_cast<double>(s)};
@@ -178,8 +206,15 @@ std::array<Mode, 4> segment_labels(const BasicCharPoly<long double>& p, const Mo
 void inherit(const BasicCharPoly<long double>& p, const ModeStructure::Segment& A, ModeStructure::Segment& B,
              double d, double s_d, double vA, double vB) {
   const std::optional<int> rank = double_root_rank(p, d, s_d);
-  const QuarticRoots ra = roots_at(p, vA), rb = roots_at(p, vB);
-  if (!rank || ra.pairs != A.pairs || rb.pairs != B.pairs || std::abs(A.pairs - B.pairs) != 1) return;
+  if (!rank || std::abs(A.pairs - B.pairs) != 1) return;
+  // Roots near the meeting are needed only to tell two pairs apart.
+  const bool two = A.pairs == 2 || B.pairs == 2;
+  QuarticRoots ra, rb;
+  if (two) {
+    ra = roots_at(p, vA);
+    rb = roots_at(p, vB);
+    if (ra.pairs != A.pairs || rb.pairs != B.pairs) return;
+  }
   const auto la = segment_labels(p, A, ra, vA);
   std::vector<Mode> a_pairs(la.begin(), la.begin() + 2 * A.pairs), a_reals(la.begin() + 2 * A.pairs, la.end());
   std::vector<Mode> b_pairs, b_reals;
@@ -311,11 +346,14 @@ ModeStructure mode_structure(const Canonical& m) {
   const auto& pl = out.poly;
 
   // Candidate speeds: positive roots of the discriminant in u, polished on the double root.
-  std::vector<long double> D = discriminant(pl);
+  // (in double: they only start the Newton polish in long double below)
+  const LPoly Dp = discriminant(pl);
+  std::vector<long double> D(Dp.c.begin(), Dp.c.begin() + Dp.n);
   while (!D.empty() && D.back() == 0) D.pop_back();
   std::vector<DoubleRoot> meets;
   if (D.size() > 1) {
-    for (long double u : real_roots(D, 0.0L, root_bound(D))) {
+    const double bound = static_cast<double>(root_bound(D));
+    for (double u : real_roots(std::vector<double>(D.begin(), D.end()), 0.0, bound)) {
       if (!(u > 0)) continue;
       const double v0 = std::sqrt(static_cast<double>(u));
       meets.push_back(polish_double_root(pl, closest_real_pair(roots_at(pl, v0)), v0));
@@ -330,7 +368,7 @@ ModeStructure mode_structure(const Canonical& m) {
     const double to = i < meets.size() ? meets[i].v : inf;
     const double root = i < meets.size() ? meets[i].s : nan;
     if (!(to > from)) continue;
-    const int pairs = roots_at(pl, std::isfinite(to) ? 0.5 * (from + to) : 2 * from + 1).pairs;
+    const int pairs = pair_count(pl, Dp, std::isfinite(to) ? 0.5 * (from + to) : 2 * from + 1);
     if (!out.segments.empty() && out.segments.back().pairs == pairs) {
       out.segments.back().to = to;
       out.segments.back().meet_root = root;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 
 namespace bikestab {
 
@@ -149,71 +150,124 @@ QuarticRoots quartic_roots(const std::array<double, 5>& a) {
 }
 
 long double root_bound(const std::vector<long double>& c) {
+  // Fujiwara: |x| <= 2 max_k |c[n-k] / c[n]|^(1/k) (the constant term's share halved).
+  // A root exactly on the bound is possible, so the bound is widened by 1%.
+  const std::size_t n = c.size() - 1;
   const long double lead = std::abs(c.back());
   long double m = 0;
-  for (std::size_t i = 0; i + 1 < c.size(); ++i) m = std::max(m, std::abs(c[i]) / lead);
-  return 1 + m;
+  for (std::size_t k = 1; k <= n; ++k) {
+    long double ratio = std::abs(c[n - k]) / lead;
+    if (k == n) ratio /= 2;
+    if (ratio > 0) m = std::max(m, static_cast<long double>(std::pow(static_cast<double>(ratio), 1.0 / static_cast<double>(k))));
+  }
+  return 2 * m * 1.01L;  // the bound is attained (degree 1): keep rounding off the edge
 }
 
 namespace {
 
-long double horner(const std::vector<long double>& c, long double x) {
-  long double acc = c.back();
-  for (std::size_t i = c.size() - 1; i-- > 0;) acc = acc * x + c[i];
+// Fixed-capacity polynomial for the recursion (no allocation): degree <= kMaxDegree.
+constexpr int kMaxDegree = 8;
+template <class T>
+struct Poly {
+  std::array<T, kMaxDegree + 1> c{};
+  int n = 0;  // degree + 1
+};
+template <class T>
+struct Roots {
+  std::array<T, kMaxDegree> x{};
+  int n = 0;
+};
+
+template <class T>
+T horner(const Poly<T>& p, T x) {
+  T acc = p.c[p.n - 1];
+  for (int i = p.n - 2; i >= 0; --i) acc = acc * x + p.c[i];
   return acc;
 }
 
-// The one root of a monotone polynomial inside [lo, hi] whose ends have opposite signs.
-long double bracketed_root(const std::vector<long double>& c, const std::vector<long double>& dc,
-                           long double lo, long double hi, long double flo) {
-  long double x = 0.5L * (lo + hi);
+// Bisection point of [lo, hi]: geometric on wide positive brackets, so that a bound of 1e6
+// against a root of 10 costs a few halvings of the exponent, not of the value.
+template <class T>
+T split(T lo, T hi) {
+  if (lo > 0 && hi > 8 * lo) return std::sqrt(lo * hi);
+  return T(0.5) * (lo + hi);
+}
+
+// The one root of a monotone polynomial inside [lo, hi] whose ends have opposite signs:
+// Newton, safeguarded by bisection.
+template <class T>
+T bracketed_root(const Poly<T>& p, const Poly<T>& dp, T lo, T hi, T flo) {
+  T x = split(lo, hi);
   for (int it = 0; it < 200; ++it) {
-    const long double f = horner(c, x);
+    const T f = horner(p, x);
     if (f == 0) return x;
     if ((f < 0) == (flo < 0)) lo = x;
     else hi = x;
-    const long double df = horner(dc, x);
-    long double next = (df != 0) ? x - f / df : 0.5L * (lo + hi);
-    if (!(next > lo && next < hi)) next = 0.5L * (lo + hi);
-    if (std::abs(next - x) <= 2 * std::numeric_limits<long double>::epsilon() * std::abs(x) || next == x)
+    const T df = horner(dp, x);
+    T next = (df != 0) ? x - f / df : split(lo, hi);
+    if (!(next > lo && next < hi)) next = split(lo, hi);
+    if (std::abs(next - x) <= 2 * std::numeric_limits<T>::epsilon() * std::abs(x) || next == x)
       return next;
     x = next;
   }
   return x;
 }
 
-}  // namespace
-
-std::vector<long double> real_roots(std::vector<long double> c, long double lo, long double hi) {
-  while (!c.empty() && c.back() == 0) c.pop_back();
-  if (c.size() <= 1) return {};
-  if (c.size() == 2) {
-    const long double x = -c[0] / c[1];
-    if (x >= lo && x <= hi) return {x};
-    return {};
+template <class T>
+Roots<T> roots_in(Poly<T> p, T lo, T hi) {
+  while (p.n > 0 && p.c[p.n - 1] == 0) --p.n;
+  Roots<T> out;
+  if (p.n <= 1) return out;
+  if (p.n == 2) {
+    const T x = -p.c[0] / p.c[1];
+    if (x >= lo && x <= hi) out.x[out.n++] = x;
+    return out;
   }
-  std::vector<long double> dc(c.size() - 1);
-  for (std::size_t i = 1; i < c.size(); ++i) dc[i - 1] = c[i] * static_cast<long double>(i);
+  Poly<T> dp;
+  dp.n = p.n - 1;
+  for (int i = 1; i < p.n; ++i) dp.c[i - 1] = p.c[i] * static_cast<T>(i);
 
   // Pieces of monotonicity: lo, the derivative's roots inside, hi.
-  std::vector<long double> knots = {lo};
-  for (long double x : real_roots(dc, lo, hi))
-    if (x > knots.back()) knots.push_back(x);
-  if (hi > knots.back()) knots.push_back(hi);
+  std::array<T, kMaxDegree + 2> knots{};
+  int nk = 0;
+  knots[nk++] = lo;
+  const Roots<T> inner = roots_in(dp, lo, hi);
+  for (int i = 0; i < inner.n; ++i)
+    if (inner.x[i] > knots[nk - 1]) knots[nk++] = inner.x[i];
+  if (hi > knots[nk - 1]) knots[nk++] = hi;
 
-  std::vector<long double> roots;
-  long double fprev = horner(c, knots[0]);
-  if (fprev == 0) roots.push_back(knots[0]);
-  for (std::size_t i = 1; i < knots.size(); ++i) {
-    const long double f = horner(c, knots[i]);
+  T fprev = horner(p, knots[0]);
+  if (fprev == 0) out.x[out.n++] = knots[0];
+  for (int i = 1; i < nk; ++i) {
+    const T f = horner(p, knots[i]);
     if (f == 0) {
-      if (roots.empty() || roots.back() != knots[i]) roots.push_back(knots[i]);
+      if (out.n == 0 || out.x[out.n - 1] != knots[i]) out.x[out.n++] = knots[i];
     } else if (fprev != 0 && (f < 0) != (fprev < 0)) {
-      roots.push_back(bracketed_root(c, dc, knots[i - 1], knots[i], fprev));
+      out.x[out.n++] = bracketed_root(p, dp, knots[i - 1], knots[i], fprev);
     }
     fprev = f;
   }
-  return roots;
+  return out;
+}
+
+template <class T>
+std::vector<T> real_roots_of(std::vector<T> c, T lo, T hi) {
+  while (!c.empty() && c.back() == 0) c.pop_back();
+  if (c.size() > kMaxDegree + 1) throw std::invalid_argument("real_roots: degree above 8");
+  Poly<T> p;
+  p.n = static_cast<int>(c.size());
+  std::copy(c.begin(), c.end(), p.c.begin());
+  const Roots<T> r = roots_in(p, lo, hi);
+  return std::vector<T>(r.x.begin(), r.x.begin() + r.n);
+}
+
+}  // namespace
+
+std::vector<long double> real_roots(std::vector<long double> c, long double lo, long double hi) {
+  return real_roots_of(std::move(c), lo, hi);
+}
+std::vector<double> real_roots(std::vector<double> c, double lo, double hi) {
+  return real_roots_of(std::move(c), lo, hi);
 }
 
 }  // namespace bikestab

@@ -24,9 +24,10 @@ struct QuarticRoots {
 // Roots of a[0] s^4 + a[1] s^3 + a[2] s^2 + a[3] s + a[4], a[0] != 0.
 QuarticRoots quartic_roots(const std::array<double, 5>& a);
 
-// Real roots in [lo, hi] of c[0] + c[1] x + ... + c[n] x^n, ascending. Trailing exact zeros
-// of c are dropped; a polynomial that is identically zero has no roots reported.
+// Real roots in [lo, hi] of c[0] + c[1] x + ... + c[n] x^n, ascending, n <= 8. Trailing exact
+// zeros of c are dropped; a polynomial that is identically zero has no roots reported.
 std::vector<long double> real_roots(std::vector<long double> c, long double lo, long double hi);
+std::vector<double> real_roots(std::vector<double> c, double lo, double hi);
 
 // Upper bound on the modulus of every root (Cauchy); c must have a non-zero last entry.
 long double root_bound(const std::vector<long double>& c);

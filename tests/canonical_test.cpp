@@ -53,3 +53,31 @@ TEST(Canonical, ZeroRadiusWheelsGiveFiniteMatrices) {
 
 }  // namespace
 }  // namespace bikestab
+
+namespace bikestab {
+namespace {
+
+// Three measured presets ship a corrected pitch inertia (their measured principal moments break
+// the triangle inequality). The pitch inertia does not enter the linearised equations, so the
+// matrices must equal those of the measured numbers exactly.
+TEST(Canonical, CorrectedPresetsGiveTheMatricesOfTheMeasuredData) {
+  for (const char* name : {"browser", "yellow", "yellowrev"}) {
+    std::ifstream in(std::string(BIKESTAB_TEST_DATA_DIR) + "/../../core/presets/" + name + ".json");
+    const auto j = nlohmann::json::parse(in);
+    ASSERT_TRUE(j.contains("corrections")) << name;
+    Params measured = test::preset(name);
+    for (const auto& [field, c] : j["corrections"].items()) {
+      EXPECT_EQ(measured[*param_index(field)], c["shipped"].get<double>());
+      measured[*param_index(field)] = c["measured"].get<double>();
+    }
+    EXPECT_FALSE(check(measured).empty()) << name << ": the measured data should break the rule";
+    const Canonical a = canonical_matrices(test::preset(name)), b = canonical_matrices(measured);
+    EXPECT_EQ(a.M, b.M);
+    EXPECT_EQ(a.C1, b.C1);
+    EXPECT_EQ(a.K0, b.K0);
+    EXPECT_EQ(a.K2, b.K2);
+  }
+}
+
+}  // namespace
+}  // namespace bikestab

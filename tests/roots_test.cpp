@@ -80,20 +80,29 @@ TEST(RealRoots, FindsEveryRootInsideTheIntervalWithoutAGrid) {
     }
     c = next;
   }
-  const auto roots = real_roots(c, 0.0L, 10.0L);
+  const auto roots = real_roots(c, 0.0L, 10.0L);  // long double
   ASSERT_EQ(roots.size(), 4u);
   const long double want[] = {0.5L, 1.0L, 1.001L, 7.0L};
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(static_cast<double>(roots[i]), static_cast<double>(want[i]), 1e-15);
 }
 
 TEST(RealRoots, QuadraticWithoutRealRootsAndLinearAndConstant) {
-  EXPECT_TRUE(real_roots({1, 0, 1}, -10, 10).empty());
-  const auto lin = real_roots({-3, 2}, 0, 10);
+  using L = std::vector<long double>;
+  EXPECT_TRUE(real_roots(L{1, 0, 1}, -10.0L, 10.0L).empty());
+  const auto lin = real_roots(L{-3, 2}, 0.0L, 10.0L);
   ASSERT_EQ(lin.size(), 1u);
   EXPECT_EQ(lin[0], 1.5L);
-  EXPECT_TRUE(real_roots({4}, 0, 10).empty());
-  EXPECT_TRUE(real_roots({0, 0, 0}, 0, 10).empty());
-  EXPECT_GE(root_bound({-6, 1, 1}), 3.0L);  // roots 2 and -3
+  EXPECT_TRUE(real_roots(L{4}, 0.0L, 10.0L).empty());
+  EXPECT_TRUE(real_roots(L{0, 0, 0}, 0.0L, 10.0L).empty());
+  EXPECT_GE(root_bound(L{-6, 1, 1}), 3.0L);  // roots 2 and -3
+  // Fujiwara's bound is attained by a linear polynomial: the root on the bound is still found.
+  const L linear = {-3, 2};
+  EXPECT_EQ(real_roots(linear, 0.0L, root_bound(linear)).size(), 1u);
+  // The double-precision variant on the same polynomial.
+  const auto d = real_roots(std::vector<double>{-6, 1, 1}, -10.0, 10.0);
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_DOUBLE_EQ(d[0], -3.0);
+  EXPECT_DOUBLE_EQ(d[1], 2.0);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <random>
 
+#include "core/bike_json.h"
 #include "core/stability.h"
 #include "test_support.h"
 
@@ -172,6 +173,38 @@ TEST(Band, SkateWithZeroRadiusWheelsIsAnalysed) {
   p.IRxx = p.IRyy = p.IFxx = p.IFyy = 0;
   ASSERT_TRUE(check(p).empty());
   expect_band_matches_scan(p, "two-mass skate");
+}
+
+}  // namespace
+}  // namespace bikestab
+
+namespace bikestab {
+namespace {
+
+// Designs with two stable intervals (one of them 5 mm/s wide): every edge confirmed by
+// eigenvalues either side, and the whole band by the scan.
+TEST(Band, DesignsWithSeveralStableIntervals) {
+  std::ifstream in(std::string(BIKESTAB_TEST_DATA_DIR) + "/several_bands.json");
+  const auto designs = nlohmann::json::parse(in)["designs"];
+  ASSERT_EQ(designs.size(), 2u);
+  for (const auto& d : designs) {
+    const Params p = parse_parameters(d["parameters"]);
+    ASSERT_TRUE(check(p).empty());
+    const Canonical m = canonical_matrices(p);
+    const Band b = stability_band(m);
+    ASSERT_EQ(b.stable_intervals.size(), 2u);
+    EXPECT_FALSE(b.stable_intervals[1].hi);
+    for (const auto& iv : b.stable_intervals) {
+      const double h = 1e-8;
+      EXPECT_TRUE(stable_by_eigensolver(m, iv.lo * (1 + h)));
+      EXPECT_FALSE(stable_by_eigensolver(m, iv.lo * (1 - h)));
+      if (iv.hi) {
+        EXPECT_TRUE(stable_by_eigensolver(m, *iv.hi * (1 - h)));
+        EXPECT_FALSE(stable_by_eigensolver(m, *iv.hi * (1 + h)));
+      }
+    }
+    expect_band_matches_scan(p, "several-band design");
+  }
 }
 
 }  // namespace

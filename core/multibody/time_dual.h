@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <type_traits>
 
 namespace bikestab::multibody {
 
@@ -62,11 +63,21 @@ struct TimeDual {
   }
 };
 
-// The value part of a scalar (identity for plain numbers).
-inline double value_of(double x) { return x; }
 template <class T>
-auto value_of(const TimeDual<T>& x) {
-  return value_of(x.a);
+struct IsTimeDual : std::false_type {};
+template <class T>
+struct IsTimeDual<TimeDual<T>> : std::true_type {};
+
+// The plain value of a scalar: a double, a TimeDual, or an AD scalar with .value().
+template <class T>
+double value_of(const T& x) {
+  if constexpr (std::is_arithmetic_v<T>) {
+    return static_cast<double>(x);
+  } else if constexpr (IsTimeDual<T>::value) {
+    return value_of(x.a);
+  } else {
+    return value_of(x.value());
+  }
 }
 
 }  // namespace bikestab::multibody

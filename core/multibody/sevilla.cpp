@@ -1,0 +1,195 @@
+#include "core/multibody/sevilla.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "core/multibody/convert.h"
+#include "core/multibody/equilibrium.h"
+
+namespace bikestab::multibody {
+
+double& SevillaParams::operator[](std::size_t i) {
+  double* const table[kCount] = {&Rt,  &Rd,  &x3,  &z3,  &x4,   &z4,  &x5,  &z5,  &m2,
+                                 &m3,  &m4,  &m5,  &I2x, &I2y,  &I3x, &I3y, &I3z, &I3zx,
+                                 &I4x, &I4y, &I4z, &I4xz, &I5x, &I5y, &g};
+  if (i >= kCount) throw std::out_of_range("sevilla parameter index " + std::to_string(i));
+  return *table[i];
+}
+
+SevillaParams sevilla_from_values(const std::map<std::string, double>& values) {
+  SevillaParams s;
+  std::vector<FieldError> errors;
+  for (const auto& [name, value] : values) {
+    const auto it = std::find(kSevillaNames.begin(), kSevillaNames.end(), name);
+    if (it == kSevillaNames.end()) {
+      errors.push_back({name, format_number(value), "unknown field (expected one of the 25 sevilla parameters)"});
+      continue;
+    }
+    s[static_cast<std::size_t>(it - kSevillaNames.begin())] = value;
+  }
+  for (std::string_view name : kSevillaNames)
+    if (!values.count(std::string(name))) errors.push_back({std::string(name), "missing", "required field"});
+  if (!errors.empty()) throw ValidationError(std::move(errors));
+  return s;
+}
+
+std::map<std::string, double> sevilla_to_values(const SevillaParams& s) {
+  std::map<std::string, double> out;
+  for (std::size_t i = 0; i < SevillaParams::kCount; ++i) out[std::string(kSevillaNames[i])] = s[i];
+  return out;
+}
+
+namespace {
+
+// Same slack as the benchmark rules for the equalities thin shapes reach (a disc: Iyy = 2 Ixx).
+constexpr double kEqualitySlack = 1e-12;
+
+class Checker {
+ public:
+  explicit Checker(const SevillaParams& s) : s_(s) {}
+
+  double get(std::string_view name) const {
+    const auto it = std::find(kSevillaNames.begin(), kSevillaNames.end(), name);
+    return s_[static_cast<std::size_t>(it - kSevillaNames.begin())];
+  }
+  void fail(std::string_view field, double value, std::string message) {
+    errors_.push_back({std::string(field), format_number(value), std::move(message)});
+  }
+  void positive(std::string_view f) {
+    if (!(get(f) > 0)) fail(f, get(f), "must be > 0");
+  }
+  void non_negative(std::string_view f) {
+    if (!(get(f) >= 0)) fail(f, get(f), "must be >= 0");
+  }
+
+  // [[Ixx,0,Ixz],[0,Iyy,0],[Ixz,0,Izz]] about the mass centre.
+  void rigid_body(std::string_view body, std::string_view xx, std::string_view yy, std::string_view zz,
+                  std::string_view xz) {
+    const double Ixx = get(xx), Iyy = get(yy), Izz = get(zz), Ixz = get(xz);
+    const std::string tensor = std::string(body) + " inertia tensor";
+    if (!(Ixx > 0)) fail(xx, Ixx, tensor + " must be positive definite: " + std::string(xx) + " > 0");
+    if (!(Iyy > 0)) fail(yy, Iyy, tensor + " must be positive definite: " + std::string(yy) + " > 0");
+    if (!(Izz > 0)) fail(zz, Izz, tensor + " must be positive definite: " + std::string(zz) + " > 0");
+    if (!(Ixx > 0 && Iyy > 0 && Izz > 0)) return;
+    const double det_xz = Ixx * Izz - Ixz * Ixz;
+    if (!(det_xz > 0)) {
+      fail(xz, Ixz,
+           tensor + " must be positive definite: " + std::string(xx) + "*" + std::string(zz) + " - " +
+               std::string(xz) + "^2 > 0 (it is " + format_number(det_xz) + ")");
+      return;
+    }
+    const double mean = 0.5 * (Ixx + Izz), radius = std::hypot(0.5 * (Ixx - Izz), Ixz);
+    const std::array<double, 3> I = {mean - radius, Iyy, mean + radius};
+    const double largest = *std::max_element(I.begin(), I.end());
+    if (largest > (I[0] + I[1] + I[2] - largest) * (1 + kEqualitySlack)) {
+      const std::string_view field = (largest == Iyy) ? yy : (Ixx >= Izz ? xx : zz);
+      fail(field, get(field),
+           "principal moments of the " + tensor + " (" + format_number(I[0]) + ", " + format_number(I[1]) + ", " +
+               format_number(I[2]) +
+               ") break the triangle inequality: the largest must not exceed the sum of the other two");
+    }
+  }
+
+  void wheel(std::string_view name, std::string_view xx, std::string_view yy) {
+    non_negative(xx);
+    non_negative(yy);
+    const double Ixx = get(xx), Iyy = get(yy);
+    if (Ixx >= 0 && Iyy >= 0 && Iyy > 2 * Ixx * (1 + kEqualitySlack))
+      fail(yy, Iyy,
+           std::string(name) + " spin inertia must not exceed twice its diametral inertia: " + std::string(yy) +
+               " <= 2*" + std::string(xx) + " = " + format_number(2 * Ixx));
+  }
+
+  // Rules that need the equilibrium pitch; only run when every field rule holds.
+  void geometry() {
+    const double rho = std::hypot(s_.x4 + s_.x5, s_.z4 + s_.z5);
+    if (!(std::abs(s_.Rd - s_.Rt) < rho)) {
+      fail("Rd", s_.Rd,
+           "front contact impossible: the front wheel centre is " + format_number(rho) +
+               " m from the rear wheel centre (|(x4 + x5, z4 + z5)|), which must exceed |Rd - Rt| = " +
+               format_number(std::abs(s_.Rd - s_.Rt)));
+      return;
+    }
+    const double beta = equilibrium_pitch(model_from_sevilla(s_));
+    const double sb = std::sin(beta), cb = std::cos(beta);
+    const std::string at = " at the equilibrium pitch beta = " + format_number(beta) + " rad";
+    if (!(cb > 0)) {
+      fail("x4", s_.x4,
+           "the steer axis (z of frame 3) must point upwards" + at +
+               "; x4, z4, x5, z5 put the front wheel where the frame must be upside down");
+      return;
+    }
+    const double h3 = s_.Rt - sb * s_.x3 + cb * s_.z3, h4 = s_.Rt - sb * s_.x4 + cb * s_.z4;
+    if (!(h3 > 0))
+      fail("z3", s_.z3, "rear frame mass centre must be above the ground" + at + " (its height is " +
+                            format_number(h3) + " m)");
+    if (!(h4 > 0))
+      fail("z4", s_.z4, "front frame mass centre must be above the ground" + at + " (its height is " +
+                            format_number(h4) + " m)");
+    if (!errors_.empty()) return;
+    for (auto e : bikestab::check(benchmark_from_sevilla(s_))) {
+      e.field = "benchmark." + e.field;
+      e.message = "converted benchmark parameter: " + e.message;
+      errors_.push_back(std::move(e));
+    }
+  }
+
+  std::vector<FieldError> run() {
+    bool finite = true;
+    for (std::size_t i = 0; i < SevillaParams::kCount; ++i) {
+      if (!std::isfinite(s_[i])) {
+        fail(kSevillaNames[i], s_[i], "must be a finite number");
+        finite = false;
+      }
+    }
+    if (!finite) return errors_;
+    positive("g");
+    positive("Rt");
+    positive("Rd");
+    positive("m3");
+    positive("m4");
+    non_negative("m2");
+    non_negative("m5");
+    rigid_body("rear frame", "I3x", "I3y", "I3z", "I3zx");
+    rigid_body("front frame", "I4x", "I4y", "I4z", "I4xz");
+    wheel("rear wheel", "I2x", "I2y");
+    wheel("front wheel", "I5x", "I5y");
+    if (errors_.empty()) geometry();
+    return errors_;
+  }
+
+ private:
+  const SevillaParams& s_;
+  std::vector<FieldError> errors_;
+};
+
+}  // namespace
+
+std::vector<FieldError> check(const SevillaParams& s) { return Checker(s).run(); }
+
+void validate(const SevillaParams& s) {
+  auto errors = check(s);
+  if (!errors.empty()) throw ValidationError(std::move(errors));
+}
+
+Whipple model_from_sevilla(const SevillaParams& s) {
+  Whipple m;
+  m.g = s.g;
+  m.rear_wheel = {s.Rt, s.m2, s.I2x, s.I2y};
+  m.front_wheel = {s.Rd, s.m5, s.I5x, s.I5y};
+  m.rear_frame.m = s.m3;
+  m.rear_frame.com = Vec3d(s.x3, 0, s.z3);
+  m.rear_frame.I << s.I3x, 0, s.I3zx, 0, s.I3y, 0, s.I3zx, 0, s.I3z;
+  m.steer_point = Vec3d(s.x4, 0, s.z4);
+  m.steer_axis = Vec3d::UnitZ();
+  m.front_frame.m = s.m4;
+  m.front_frame.com = Vec3d::Zero();  // G4 lies on the steer axis
+  m.front_frame.I << s.I4x, 0, s.I4xz, 0, s.I4y, 0, s.I4xz, 0, s.I4z;
+  m.front_wheel_centre = Vec3d(s.x5, 0, s.z5);
+  return m;
+}
+
+Params benchmark_from_sevilla(const SevillaParams& s) { return benchmark_from_model(model_from_sevilla(s)); }
+
+}  // namespace bikestab::multibody
