@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
-# Configures and builds one flavour: scripts/build.sh release|sanitize  -> build/<flavour>
+# Configures and builds one flavour into build/<flavour>:
+#   scripts/build.sh release|sanitize [extra CMake arguments...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 flavour="${1:-release}"
+shift || true
 jobs="${BIKESTAB_JOBS:-$(nproc)}"
 case "$flavour" in
   release)  args=(-DCMAKE_BUILD_TYPE=Release) ;;
   sanitize) args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DBIKESTAB_SANITIZE=ON -DBIKESTAB_BUILD_BENCHMARKS=OFF) ;;
   *) echo "usage: scripts/build.sh release|sanitize" >&2; exit 2 ;;
 esac
-cmake -S . -B "build/$flavour" -G Ninja -DBIKESTAB_WERROR=ON "${args[@]}" >/dev/null
+cmake -S . -B "build/$flavour" -G Ninja -DBIKESTAB_WERROR=ON "${args[@]}" "$@" >/dev/null
 cmake --build "build/$flavour" -j "$jobs"
