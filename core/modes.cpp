@@ -401,6 +401,11 @@ ModeStructure mode_structure(const Canonical& m) {
   return out;
 }
 
+LabelledRoots labelled_roots(const CharPoly& p, double v, const ModeStructure& structure) {
+  const QuarticRoots r = quartic_roots(p.at(v));
+  return {r.s, labels(r, structure, v)};
+}
+
 EigenResult eigen_at(const Canonical& m, double v, const ModeStructure* structure) {
   return eigen_at(m, char_poly(m), v, structure);
 }

@@ -75,6 +75,13 @@ ModeStructure mode_structure(const Canonical& m);
 // roots with im == 0); out[i] is the label of s[i].
 std::array<Mode, 4> label_roots(std::array<std::complex<double>, 4> s, const ModeStructure* structure, double v);
 
+// Eigenvalues and labels only (no eigenvectors), in the solver's canonical order.
+struct LabelledRoots {
+  std::array<std::complex<double>, 4> s;
+  std::array<Mode, 4> mode;
+};
+LabelledRoots labelled_roots(const CharPoly& p, double v, const ModeStructure& structure);
+
 // Eigen-analysis at one speed v >= 0; the labels need the design's structure, computed on
 // demand when null (pass it when analysing several speeds of one design).
 EigenResult eigen_at(const Canonical& m, double v, const ModeStructure* structure = nullptr);

@@ -34,13 +34,13 @@ struct Side {
   std::array<double, 6> max_re;
   int unstable = 0;
 };
-Side side(const EigenResult& r) {
+Side side(const LabelledRoots& r) {
   Side s;
   s.max_re.fill(-std::numeric_limits<double>::infinity());
-  for (const auto& e : r.modes) {
-    auto& m = s.max_re[static_cast<int>(e.mode)];
-    m = std::max(m, e.s.real());
-    if (e.s.real() >= 0) ++s.unstable;
+  for (int i = 0; i < 4; ++i) {
+    auto& m = s.max_re[static_cast<int>(r.mode[i])];
+    m = std::max(m, r.s[i].real());
+    if (r.s[i].real() >= 0) ++s.unstable;
   }
   return s;
 }
@@ -94,8 +94,8 @@ Band stability_band(const Canonical& m) {
   const CharPoly pd = char_poly(m);
   auto classify = [&](long double u, Condition cond) {
     const double v = std::sqrt(static_cast<double>(u));
-    const auto below = eigen_at(m, pd, v * (1 - kProbe), &band.structure);
-    const auto above = eigen_at(m, pd, v * (1 + kProbe), &band.structure);
+    const auto below = labelled_roots(pd, v * (1 - kProbe), band.structure);
+    const auto above = labelled_roots(pd, v * (1 + kProbe), band.structure);
     const Side sb = side(below), sa = side(above);
     if (sb.unstable == sa.unstable) return;  // a touch, or a pair of real roots +-r: no crossing
     // The mode whose largest real part changes sign.
