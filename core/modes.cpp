@@ -353,7 +353,7 @@ ModeStructure mode_structure(const Canonical& m) {
   std::vector<DoubleRoot> meets;
   if (D.size() > 1) {
     const double bound = static_cast<double>(root_bound(D));
-    for (double u : real_roots(std::vector<double>(D.begin(), D.end()), 0.0, bound)) {
+    for (double u : real_roots(std::vector<double>(D.begin(), D.end()), 0.0, bound, 1e-8)) {
       if (!(u > 0)) continue;
       const double v0 = std::sqrt(static_cast<double>(u));
       meets.push_back(polish_double_root(pl, closest_real_pair(roots_at(pl, v0)), v0));

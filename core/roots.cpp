@@ -42,33 +42,70 @@ double largest_cubic_root(double A, double B, double C) {
   return m;
 }
 
-// Newton polishing on the quartic; keeps the better of the start and the result.
-template <class S>
-S polish(const std::array<double, 5>& a, S x) {
-  auto eval = [&](S z, S& df) {
-    S f = a[0];
-    df = S(0);
+// Newton polishing on the quartic; a step is kept only when it lowers |p|.
+double polish(const std::array<double, 5>& a, double x) {
+  auto eval = [&](double z, double& f, double& df) {
+    f = a[0];
+    df = 0;
     for (int i = 1; i < 5; ++i) {
       df = df * z + f;
       f = f * z + a[i];
     }
-    return f;
   };
-  S df;
-  double best = std::abs(eval(x, df));
-  for (int it = 0; it < 6 && best > 0; ++it) {
-    if (df == S(0)) break;
-    const S step = eval(x, df) / df;
-    const S next = x - step;
-    S dnext;
-    const double fnext = std::abs(eval(next, dnext));
-    if (!(fnext < best)) break;
+  double f, df;
+  eval(x, f, df);
+  for (int it = 0; it < 6 && f != 0 && df != 0; ++it) {
+    const double step = f / df;
+    const double next = x - step;
+    double fn, dfn;
+    eval(next, fn, dfn);
+    if (!(std::abs(fn) < std::abs(f))) break;
     x = next;
-    best = fnext;
-    eval(x, df);
+    f = fn;
+    df = dfn;
     if (std::abs(step) <= kEps * std::abs(x)) break;
   }
   return x;
+}
+
+// The same for a complex root, in plain arithmetic (std::complex's operators guard against
+// infinities and NaNs on every call, which this hot path does not need).
+std::complex<double> polish(const std::array<double, 5>& a, std::complex<double> z0) {
+  double zr = z0.real(), zi = z0.imag();
+  auto eval = [&](double xr, double xi, double& fr, double& fi, double& dr, double& di) {
+    fr = a[0];
+    fi = 0;
+    dr = 0;
+    di = 0;
+    for (int i = 1; i < 5; ++i) {
+      const double ndr = dr * xr - di * xi + fr, ndi = dr * xi + di * xr + fi;
+      const double nfr = fr * xr - fi * xi + a[i], nfi = fr * xi + fi * xr;
+      dr = ndr;
+      di = ndi;
+      fr = nfr;
+      fi = nfi;
+    }
+  };
+  double fr, fi, dr, di;
+  eval(zr, zi, fr, fi, dr, di);
+  for (int it = 0; it < 6; ++it) {
+    const double den = dr * dr + di * di;
+    const double f2 = fr * fr + fi * fi;
+    if (den == 0 || f2 == 0) break;
+    const double sr = (fr * dr + fi * di) / den, si = (fi * dr - fr * di) / den;  // f / f'
+    const double nr = zr - sr, ni = zi - si;
+    double gr, gi, er, ei;
+    eval(nr, ni, gr, gi, er, ei);
+    if (!(gr * gr + gi * gi < f2)) break;
+    zr = nr;
+    zi = ni;
+    fr = gr;
+    fi = gi;
+    dr = er;
+    di = ei;
+    if (sr * sr + si * si <= kEps * kEps * (zr * zr + zi * zi)) break;
+  }
+  return {zr, zi};
 }
 
 // Roots of y^2 + P y + Q appended to out (shifted by `shift`), reals or one conjugate pair.
@@ -196,7 +233,7 @@ T split(T lo, T hi) {
 // The one root of a monotone polynomial inside [lo, hi] whose ends have opposite signs:
 // Newton, safeguarded by bisection.
 template <class T>
-T bracketed_root(const Poly<T>& p, const Poly<T>& dp, T lo, T hi, T flo) {
+T bracketed_root(const Poly<T>& p, const Poly<T>& dp, T lo, T hi, T flo, T tol) {
   T x = split(lo, hi);
   for (int it = 0; it < 200; ++it) {
     const T f = horner(p, x);
@@ -206,7 +243,7 @@ T bracketed_root(const Poly<T>& p, const Poly<T>& dp, T lo, T hi, T flo) {
     const T df = horner(dp, x);
     T next = (df != 0) ? x - f / df : split(lo, hi);
     if (!(next > lo && next < hi)) next = split(lo, hi);
-    if (std::abs(next - x) <= 2 * std::numeric_limits<T>::epsilon() * std::abs(x) || next == x)
+    if (std::abs(next - x) <= tol * std::abs(x) || next == x)
       return next;
     x = next;
   }
@@ -214,13 +251,27 @@ T bracketed_root(const Poly<T>& p, const Poly<T>& dp, T lo, T hi, T flo) {
 }
 
 template <class T>
-Roots<T> roots_in(Poly<T> p, T lo, T hi) {
+Roots<T> roots_in(Poly<T> p, T lo, T hi, T tol) {
   while (p.n > 0 && p.c[p.n - 1] == 0) --p.n;
   Roots<T> out;
   if (p.n <= 1) return out;
-  if (p.n == 2) {
-    const T x = -p.c[0] / p.c[1];
+  auto keep = [&](T x) {
     if (x >= lo && x <= hi) out.x[out.n++] = x;
+  };
+  if (p.n == 2) {
+    keep(-p.c[0] / p.c[1]);
+    return out;
+  }
+  if (p.n == 3) {
+    // c2 x^2 + c1 x + c0 without cancellation: q = -(c1 + sign(c1) sqrt(disc)) / 2, roots q/c2, c0/q.
+    const T disc = p.c[1] * p.c[1] - 4 * p.c[2] * p.c[0];
+    if (disc < 0) return out;
+    const T sq = std::sqrt(disc);
+    const T q = -T(0.5) * (p.c[1] + (p.c[1] >= 0 ? sq : -sq));
+    T x1 = q / p.c[2], x2 = (q != 0) ? p.c[0] / q : x1;
+    if (x2 < x1) std::swap(x1, x2);
+    keep(x1);
+    if (x2 != x1) keep(x2);
     return out;
   }
   Poly<T> dp;
@@ -231,7 +282,7 @@ Roots<T> roots_in(Poly<T> p, T lo, T hi) {
   std::array<T, kMaxDegree + 2> knots{};
   int nk = 0;
   knots[nk++] = lo;
-  const Roots<T> inner = roots_in(dp, lo, hi);
+  const Roots<T> inner = roots_in(dp, lo, hi, tol);
   for (int i = 0; i < inner.n; ++i)
     if (inner.x[i] > knots[nk - 1]) knots[nk++] = inner.x[i];
   if (hi > knots[nk - 1]) knots[nk++] = hi;
@@ -243,7 +294,7 @@ Roots<T> roots_in(Poly<T> p, T lo, T hi) {
     if (f == 0) {
       if (out.n == 0 || out.x[out.n - 1] != knots[i]) out.x[out.n++] = knots[i];
     } else if (fprev != 0 && (f < 0) != (fprev < 0)) {
-      out.x[out.n++] = bracketed_root(p, dp, knots[i - 1], knots[i], fprev);
+      out.x[out.n++] = bracketed_root(p, dp, knots[i - 1], knots[i], fprev, tol);
     }
     fprev = f;
   }
@@ -251,23 +302,23 @@ Roots<T> roots_in(Poly<T> p, T lo, T hi) {
 }
 
 template <class T>
-std::vector<T> real_roots_of(std::vector<T> c, T lo, T hi) {
+std::vector<T> real_roots_of(std::vector<T> c, T lo, T hi, T tol) {
   while (!c.empty() && c.back() == 0) c.pop_back();
   if (c.size() > kMaxDegree + 1) throw std::invalid_argument("real_roots: degree above 8");
   Poly<T> p;
   p.n = static_cast<int>(c.size());
   std::copy(c.begin(), c.end(), p.c.begin());
-  const Roots<T> r = roots_in(p, lo, hi);
+  const Roots<T> r = roots_in(p, lo, hi, std::max(tol, 2 * std::numeric_limits<T>::epsilon()));
   return std::vector<T>(r.x.begin(), r.x.begin() + r.n);
 }
 
 }  // namespace
 
 std::vector<long double> real_roots(std::vector<long double> c, long double lo, long double hi) {
-  return real_roots_of(std::move(c), lo, hi);
+  return real_roots_of(std::move(c), lo, hi, 0.0L);
 }
-std::vector<double> real_roots(std::vector<double> c, double lo, double hi) {
-  return real_roots_of(std::move(c), lo, hi);
+std::vector<double> real_roots(std::vector<double> c, double lo, double hi, double rel_tol) {
+  return real_roots_of(std::move(c), lo, hi, rel_tol);
 }
 
 }  // namespace bikestab

@@ -27,7 +27,8 @@ QuarticRoots quartic_roots(const std::array<double, 5>& a);
 // Real roots in [lo, hi] of c[0] + c[1] x + ... + c[n] x^n, ascending, n <= 8. Trailing exact
 // zeros of c are dropped; a polynomial that is identically zero has no roots reported.
 std::vector<long double> real_roots(std::vector<long double> c, long double lo, long double hi);
-std::vector<double> real_roots(std::vector<double> c, double lo, double hi);
+// In double; rel_tol > 0 stops each root at that relative accuracy (for starting values).
+std::vector<double> real_roots(std::vector<double> c, double lo, double hi, double rel_tol = 0);
 
 // Upper bound on the modulus of every root (Cauchy); c must have a non-zero last entry.
 long double root_bound(const std::vector<long double>& c);

@@ -3,6 +3,7 @@
 #include <unsupported/Eigen/AutoDiff>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace bikestab {
 
@@ -19,8 +20,10 @@ std::vector<long double> positive_roots(const std::vector<long double>& c) {
   std::vector<long double> trimmed = c;
   while (!trimmed.empty() && trimmed.back() == 0) trimmed.pop_back();
   if (trimmed.size() <= 1) return {};
+  // Degree <= 2 is solved in closed form and needs no bound.
+  const long double hi = trimmed.size() <= 3 ? std::numeric_limits<long double>::infinity() : root_bound(trimmed);
   std::vector<long double> out;
-  for (long double u : real_roots(trimmed, 0.0L, root_bound(trimmed)))
+  for (long double u : real_roots(trimmed, 0.0L, hi))
     if (u > 0) out.push_back(u);
   return out;
 }
