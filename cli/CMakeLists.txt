@@ -3,6 +3,7 @@ add_executable(bikestab
   main.cpp
   command.cpp
   engine_commands.cpp
+  convert_command.cpp
 )
 target_link_libraries(bikestab PRIVATE bikestab::core)
 bikestab_warnings(bikestab)

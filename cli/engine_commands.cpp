@@ -34,6 +34,14 @@ int cmd_presets(int argc, char** argv) {
 
 const std::set<std::string> kBikeOptions = {"--bike", "--model"};
 
+// What every JSON result says about where it came from. Whatever the input parametrisation,
+// the matrices and eigenvectors are in the benchmark convention (core/engine.h).
+void tag(json& j, const Bike& bike, Model model) {
+  j["model"] = model_name(model);
+  j["parametrisation"] = bike.parametrisation;
+  j["convention"] = "benchmark: q = [lean phi, steer delta] as in Meijaard et al. 2007";
+}
+
 int cmd_eig(int argc, char** argv) {
   std::set<std::string> opts = kBikeOptions;
   opts.insert("--speed");
@@ -45,12 +53,12 @@ int cmd_eig(int argc, char** argv) {
   const auto r = eigen_at(linearise(bike, model), v);
   if (a.flag("--json")) {
     json j = to_json(r);
-    j["model"] = model_name(model);
+    tag(j, bike, model);
     print_json(j);
     return 0;
   }
   std::cout << bike.name << " at v = " << format_number(v) << " m/s (" << model_name(model)
-            << "): " << (r.stable ? "stable" : "unstable") << "\n";
+            << ", benchmark convention): " << (r.stable ? "stable" : "unstable") << "\n";
   std::cout << "  mode           re [1/s]        im [1/s]    |lean|  |steer|\n";
   for (const auto& e : r.modes) {
     std::string name(mode_name(e.mode));
@@ -70,7 +78,7 @@ int cmd_band(int argc, char** argv) {
   if (bike.parametrisation == "benchmark") sens = band_sensitivities(bike.params, band);
   if (a.flag("--json")) {
     json j = to_json(band, sens ? &*sens : nullptr);
-    j["model"] = model_name(model);
+    tag(j, bike, model);
     print_json(j);
     return 0;
   }
@@ -112,7 +120,7 @@ int cmd_sweep(int argc, char** argv) {
   const Sweep s = sweep(linearise(bike, model), speeds);
   if (a.flag("--json")) {
     json j = to_json(s);
-    j["model"] = model_name(model);
+    tag(j, bike, model);
     print_json(j);
     return 0;
   }
@@ -143,7 +151,9 @@ int cmd_matrices(int argc, char** argv) {
   const Canonical m = linearise(bike, model);
   if (a.flag("--json")) {
     json j = to_json(m);
-    j["model"] = model_name(model);
+    const std::string equation = j["convention"];
+    tag(j, bike, model);
+    j["convention"] = "benchmark: " + equation;
     print_json(j);
     return 0;
   }

@@ -14,7 +14,9 @@ Model parse_model(const std::string& name, const std::string& field) {
   throw ValidationError({{field, "\"" + name + "\"", "must be \"closed-form\" or \"multibody\""}});
 }
 
-std::string model_name(Model m) { return m == Model::closed_form ? "closed-form" : "multibody"; }
+std::string model_name(Model m) {
+  return m == Model::closed_form ? "closed-form" : "multibody";
+}
 
 // Benchmark bicycles: the closed form (exact, about a hundred times faster, and the one the
 // parameter sensitivities differentiate). Sevilla bicycles: the multibody model, their own model;
@@ -39,16 +41,16 @@ Canonical linearise(const Bike& bike, Model model) {
     return canonical_matrices(p);
   }
   if (bike.parametrisation != "benchmark")
-    throw ValidationError({{"parametrisation", "\"" + bike.parametrisation + "\"",
-                            "must be \"benchmark\" or \"sevilla\""}});
+    throw ValidationError(
+        {{"parametrisation", "\"" + bike.parametrisation + "\"", "must be \"benchmark\" or \"sevilla\""}});
   if (model == Model::multibody) return multibody::linearise(multibody::model_from_benchmark(bike.params));
   return canonical_matrices(bike.params);
 }
 
 void check_speed(double v, const std::string& field) {
   if (!std::isfinite(v) || v < 0 || v > kMaxSpeed)
-    throw ValidationError({{field, format_number(v),
-                            "speed must be a finite number of m/s in [0, " + format_number(kMaxSpeed) + "]"}});
+    throw ValidationError(
+        {{field, format_number(v), "speed must be a finite number of m/s in [0, " + format_number(kMaxSpeed) + "]"}});
 }
 
 }  // namespace bikestab

@@ -20,8 +20,14 @@ Mat3d flip_inertia(double Ixx, double Iyy, double Izz, double Ixz) {
 
 Whipple model_from_benchmark(const Params& p) {
   std::vector<FieldError> errors;
-  if (!(p.rR > 0)) errors.push_back({"rR", format_number(p.rR), "the multibody model needs a rolling rear wheel: rR > 0 (a zero radius is a skate; use the closed-form model)"});
-  if (!(p.rF > 0)) errors.push_back({"rF", format_number(p.rF), "the multibody model needs a rolling front wheel: rF > 0 (a zero radius is a skate; use the closed-form model)"});
+  if (!(p.rR > 0))
+    errors.push_back({"rR", format_number(p.rR),
+                      "the multibody model needs a rolling rear wheel: rR > 0 (a zero radius is a skate; use the "
+                      "closed-form model)"});
+  if (!(p.rF > 0))
+    errors.push_back({"rF", format_number(p.rF),
+                      "the multibody model needs a rolling front wheel: rF > 0 (a zero radius is a skate; use the "
+                      "closed-form model)"});
   if (!errors.empty()) throw ValidationError(std::move(errors));
 
   Whipple m;

@@ -141,10 +141,14 @@ Motion<T> motion(const Whipple& m, const State<T>& x, double pitch_guess) {
 
 inline double body_mass(const Whipple& m, int b) {
   switch (b) {
-    case kRearWheel: return m.rear_wheel.m;
-    case kRearFrame: return m.rear_frame.m;
-    case kFrontFrame: return m.front_frame.m;
-    default: return m.front_wheel.m;
+    case kRearWheel:
+      return m.rear_wheel.m;
+    case kRearFrame:
+      return m.rear_frame.m;
+    case kFrontFrame:
+      return m.front_frame.m;
+    default:
+      return m.front_wheel.m;
   }
 }
 
@@ -152,10 +156,14 @@ inline double body_mass(const Whipple& m, int b) {
 inline Mat3d body_inertia(const Whipple& m, int b) {
   auto wheel = [](const Wheel& w) { return Vec3d(w.Ixx, w.Iyy, w.Ixx).asDiagonal().toDenseMatrix(); };
   switch (b) {
-    case kRearWheel: return wheel(m.rear_wheel);
-    case kRearFrame: return m.rear_frame.I;
-    case kFrontFrame: return m.front_frame.I;
-    default: return wheel(m.front_wheel);
+    case kRearWheel:
+      return wheel(m.rear_wheel);
+    case kRearFrame:
+      return m.rear_frame.I;
+    case kFrontFrame:
+      return m.front_frame.I;
+    default:
+      return wheel(m.front_wheel);
   }
 }
 
@@ -205,8 +213,7 @@ T energy(const Whipple& m, const Motion<T>& mo) {
   for (int b = 0; b < kBodies; ++b) {
     const double mass = body_mass(m, b);
     const Mat3<T> I = world_inertia(m, mo, b);
-    E += T(0.5 * mass) * mo.v[b].dot(mo.v[b]) + T(0.5) * mo.w[b].dot(I * mo.w[b]) +
-         T(mass * m.g) * mo.kin.p[b](2);
+    E += T(0.5 * mass) * mo.v[b].dot(mo.v[b]) + T(0.5) * mo.w[b].dot(I * mo.w[b]) + T(mass * m.g) * mo.kin.p[b](2);
   }
   return E;
 }

@@ -207,7 +207,7 @@ S front_contact_height(const Whipple& m, const S& lean, const S& pitch, const S&
   const Mat3<S> A4 = A3 * rot_axis(m.steer_axis, steer);
   const S centre_z = Ai(2, 2) * S(m.rear_wheel.r) + (A3.row(2) * lift<S>(m.steer_point))(0) +
                      (A4.row(2) * lift<S>(m.front_wheel_centre))(0);
-  const S nz = A4(2, 1);
+  const S& nz = A4(2, 1);
   return centre_z - S(m.front_wheel.r) * sqrt(S(1.0) - nz * nz);
 }
 

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 #include "core/multibody/convert.h"
 #include "core/multibody/equilibrium.h"
@@ -10,9 +9,8 @@
 namespace bikestab::multibody {
 
 double& SevillaParams::operator[](std::size_t i) {
-  double* const table[kCount] = {&Rt,  &Rd,  &x3,  &z3,  &x4,   &z4,  &x5,  &z5,  &m2,
-                                 &m3,  &m4,  &m5,  &I2x, &I2y,  &I3x, &I3y, &I3z, &I3zx,
-                                 &I4x, &I4y, &I4z, &I4xz, &I5x, &I5y, &g};
+  double* const table[kCount] = {&Rt,  &Rd,  &x3,  &z3,  &x4,   &z4,  &x5,  &z5,  &m2,   &m3,  &m4,  &m5, &I2x,
+                                 &I2y, &I3x, &I3y, &I3z, &I3zx, &I4x, &I4y, &I4z, &I4xz, &I5x, &I5y, &g};
   if (i >= kCount) throw std::out_of_range("sevilla parameter index " + std::to_string(i));
   return *table[i];
 }
@@ -75,8 +73,8 @@ class Checker {
     const double det_xz = Ixx * Izz - Ixz * Ixz;
     if (!(det_xz > 0)) {
       fail(xz, Ixz,
-           tensor + " must be positive definite: " + std::string(xx) + "*" + std::string(zz) + " - " +
-               std::string(xz) + "^2 > 0 (it is " + format_number(det_xz) + ")");
+           tensor + " must be positive definite: " + std::string(xx) + "*" + std::string(zz) + " - " + std::string(xz) +
+               "^2 > 0 (it is " + format_number(det_xz) + ")");
       return;
     }
     const double mean = 0.5 * (Ixx + Izz), radius = std::hypot(0.5 * (Ixx - Izz), Ixz);
@@ -122,11 +120,11 @@ class Checker {
     }
     const double h3 = s_.Rt - sb * s_.x3 + cb * s_.z3, h4 = s_.Rt - sb * s_.x4 + cb * s_.z4;
     if (!(h3 > 0))
-      fail("z3", s_.z3, "rear frame mass centre must be above the ground" + at + " (its height is " +
-                            format_number(h3) + " m)");
+      fail("z3", s_.z3,
+           "rear frame mass centre must be above the ground" + at + " (its height is " + format_number(h3) + " m)");
     if (!(h4 > 0))
-      fail("z4", s_.z4, "front frame mass centre must be above the ground" + at + " (its height is " +
-                            format_number(h4) + " m)");
+      fail("z4", s_.z4,
+           "front frame mass centre must be above the ground" + at + " (its height is " + format_number(h4) + " m)");
     if (!errors_.empty()) return;
     for (auto e : bikestab::check(benchmark_from_sevilla(s_))) {
       e.field = "benchmark." + e.field;
@@ -166,7 +164,9 @@ class Checker {
 
 }  // namespace
 
-std::vector<FieldError> check(const SevillaParams& s) { return Checker(s).run(); }
+std::vector<FieldError> check(const SevillaParams& s) {
+  return Checker(s).run();
+}
 
 void validate(const SevillaParams& s) {
   auto errors = check(s);
@@ -190,6 +190,8 @@ Whipple model_from_sevilla(const SevillaParams& s) {
   return m;
 }
 
-Params benchmark_from_sevilla(const SevillaParams& s) { return benchmark_from_model(model_from_sevilla(s)); }
+Params benchmark_from_sevilla(const SevillaParams& s) {
+  return benchmark_from_model(model_from_sevilla(s));
+}
 
 }  // namespace bikestab::multibody

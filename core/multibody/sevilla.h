@@ -17,16 +17,16 @@
 namespace bikestab::multibody {
 
 struct SevillaParams {
-  double Rt{}, Rd{};            // rear and front wheel radii
-  double x3{}, z3{};            // rear frame mass centre G3 from the rear wheel centre G2, frame 3
-  double x4{}, z4{};            // front frame mass centre G4 (on the steer axis) from G2, frame 3
-  double x5{}, z5{};            // front wheel centre G5 from G4, frame 4
-  double m2{}, m3{}, m4{}, m5{};  // masses: rear wheel, rear frame + rider, front frame, front wheel
-  double I2x{}, I2y{};          // rear wheel inertia diag(I2x, I2y, I2x), y the axle
+  double Rt{}, Rd{};                   // rear and front wheel radii
+  double x3{}, z3{};                   // rear frame mass centre G3 from the rear wheel centre G2, frame 3
+  double x4{}, z4{};                   // front frame mass centre G4 (on the steer axis) from G2, frame 3
+  double x5{}, z5{};                   // front wheel centre G5 from G4, frame 4
+  double m2{}, m3{}, m4{}, m5{};       // masses: rear wheel, rear frame + rider, front frame, front wheel
+  double I2x{}, I2y{};                 // rear wheel inertia diag(I2x, I2y, I2x), y the axle
   double I3x{}, I3y{}, I3z{}, I3zx{};  // rear frame [[I3x,0,I3zx],[0,I3y,0],[I3zx,0,I3z]], frame 3
   double I4x{}, I4y{}, I4z{}, I4xz{};  // front frame [[I4x,0,I4xz],[0,I4y,0],[I4xz,0,I4z]], frame 4
-  double I5x{}, I5y{};          // front wheel inertia diag(I5x, I5y, I5x)
-  double g{};                   // gravity, along -z
+  double I5x{}, I5y{};                 // front wheel inertia diag(I5x, I5y, I5x)
+  double g{};                          // gravity, along -z
 
   static constexpr std::size_t kCount = 25;
   double& operator[](std::size_t i);
@@ -35,7 +35,7 @@ struct SevillaParams {
 
 // JSON names, in the order of SevillaParams.
 inline constexpr std::array<std::string_view, SevillaParams::kCount> kSevillaNames = {
-    "Rt", "Rd",  "x3",  "z3",  "x4",  "z4",  "x5",   "z5",  "m2",  "m3",  "m4",  "m5",  "I2x",
+    "Rt",  "Rd",  "x3",  "z3",  "x4",   "z4",  "x5",  "z5",  "m2",   "m3",  "m4",  "m5", "I2x",
     "I2y", "I3x", "I3y", "I3z", "I3zx", "I4x", "I4y", "I4z", "I4xz", "I5x", "I5y", "g"};
 
 // The numbers of a Bike's `values` (bike_json.h) by name. Every missing and every unknown name

@@ -21,17 +21,29 @@ struct TimeDual {
   template <class U, class = std::enable_if_t<!std::is_same_v<U, double> && std::is_convertible_v<U, T>>>
   TimeDual(const U& x) : a(T(x)), b(0.0) {}  // NOLINT
 
-  TimeDual& operator+=(const TimeDual& y) { a = T(a + y.a); b = T(b + y.b); return *this; }
-  TimeDual& operator-=(const TimeDual& y) { a = T(a - y.a); b = T(b - y.b); return *this; }
-  TimeDual& operator*=(const TimeDual& y) { *this = *this * y; return *this; }
-  TimeDual& operator/=(const TimeDual& y) { *this = *this / y; return *this; }
+  TimeDual& operator+=(const TimeDual& y) {
+    a = T(a + y.a);
+    b = T(b + y.b);
+    return *this;
+  }
+  TimeDual& operator-=(const TimeDual& y) {
+    a = T(a - y.a);
+    b = T(b - y.b);
+    return *this;
+  }
+  TimeDual& operator*=(const TimeDual& y) {
+    *this = *this * y;
+    return *this;
+  }
+  TimeDual& operator/=(const TimeDual& y) {
+    *this = *this / y;
+    return *this;
+  }
 
   friend TimeDual operator+(const TimeDual& x, const TimeDual& y) { return {T(x.a + y.a), T(x.b + y.b)}; }
   friend TimeDual operator-(const TimeDual& x, const TimeDual& y) { return {T(x.a - y.a), T(x.b - y.b)}; }
   friend TimeDual operator-(const TimeDual& x) { return {T(-x.a), T(-x.b)}; }
-  friend TimeDual operator*(const TimeDual& x, const TimeDual& y) {
-    return {T(x.a * y.a), T(x.a * y.b + x.b * y.a)};
-  }
+  friend TimeDual operator*(const TimeDual& x, const TimeDual& y) { return {T(x.a * y.a), T(x.a * y.b + x.b * y.a)}; }
   friend TimeDual operator/(const TimeDual& x, const TimeDual& y) {
     const T q = T(x.a / y.a);
     return {q, T((x.b - q * y.b) / y.a)};

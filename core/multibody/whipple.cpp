@@ -12,14 +12,16 @@ void require(bool ok, const std::string& what) {
   if (!ok) throw std::logic_error("multibody description: " + what);
 }
 
-bool finite(const Vec3d& x) { return x.allFinite(); }
+bool finite(const Vec3d& x) {
+  return x.allFinite();
+}
 
 void check_symmetric_body(const Frame& f, const std::string& name) {
   require(std::isfinite(f.m) && f.m >= 0, name + " mass must be finite and >= 0");
   require(finite(f.com) && f.com.y() == 0, name + " mass centre must be finite with y = 0");
-  require(f.I.allFinite() && f.I(0, 1) == 0 && f.I(1, 0) == 0 && f.I(1, 2) == 0 && f.I(2, 1) == 0 &&
-              f.I(0, 2) == f.I(2, 0),
-          name + " inertia must be symmetric with zero xy and yz products");
+  require(
+      f.I.allFinite() && f.I(0, 1) == 0 && f.I(1, 0) == 0 && f.I(1, 2) == 0 && f.I(2, 1) == 0 && f.I(0, 2) == f.I(2, 0),
+      name + " inertia must be symmetric with zero xy and yz products");
 }
 
 void check_wheel(const Wheel& w, const std::string& name) {
