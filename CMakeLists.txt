@@ -24,11 +24,19 @@ endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(Threads REQUIRED)
+# Debian's cpp-httplib is a shared library: link it through pkg-config (it carries the
+# CPPHTTPLIB_*_SUPPORT defines the library was built with).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(BikestabHelpers)
 
 add_subdirectory(core)
+add_subdirectory(store)
+add_subdirectory(server)
 add_subdirectory(cli)
 
 if(BIKESTAB_BUILD_TESTS)

@@ -3,8 +3,9 @@ add_executable(bikestab
   main.cpp
   command.cpp
   engine_commands.cpp
+  serve_command.cpp
   convert_command.cpp
 )
-target_link_libraries(bikestab PRIVATE bikestab::core)
+target_link_libraries(bikestab PRIVATE bikestab::core bikestab::server)
 bikestab_warnings(bikestab)
 install(TARGETS bikestab RUNTIME DESTINATION bin)

@@ -4,3 +4,6 @@ bikestab_add_test(core_test SOURCES parameters_test.cpp canonical_test.cpp modes
 bikestab_add_test(cli_test SOURCES cli_test.cpp LIBS bikestab::core)
 bikestab_add_test(multibody_test SOURCES multibody_test.cpp LIBS bikestab::core)
 add_dependencies(multibody_test bikestab)  # its CLI tests run the executable
+bikestab_add_test(store_test SOURCES store_test.cpp LIBS bikestab::store)
+bikestab_add_test(server_test SOURCES server_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
+add_dependencies(server_test bikestab)  # runs the CLI and `bikestab serve`

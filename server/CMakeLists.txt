@@ -1,0 +1,23 @@
+# bikestab::server: the HTTP service (httplib stays behind this module).
+set(gen ${CMAKE_CURRENT_BINARY_DIR}/generated/server)
+add_custom_command(
+  OUTPUT ${gen}/openapi_data.h
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/openapi.json -DOUT=${gen}/openapi_data.h
+          -DNAME=kOpenApiJson -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/openapi.json ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
+  COMMENT "Embedding server/openapi.json"
+  VERBATIM)
+
+add_library(bikestab_server
+  problem.cpp
+  request_json.cpp
+  api.cpp
+  server.cpp
+  ${gen}/openapi_data.h
+)
+add_library(bikestab::server ALIAS bikestab_server)
+target_include_directories(bikestab_server PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+# The built web page (the web engineer's build writes it there); --web overrides it.
+target_compile_definitions(bikestab_server PUBLIC BIKESTAB_DEFAULT_WEB_DIR="${CMAKE_BINARY_DIR}/web")
+target_link_libraries(bikestab_server PUBLIC bikestab::core bikestab::store PRIVATE PkgConfig::HTTPLIB Threads::Threads)
+bikestab_warnings(bikestab_server)

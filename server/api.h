@@ -1,0 +1,58 @@
+// The routes of the HTTP API as plain functions: JSON text in, JSON text out. They parse and
+// check the request, call core/ (through the result cache where results are cached) and
+// serialise with core/results_json.h, so the API prints the numbers the CLI prints. Nothing
+// here knows about HTTP connections; server.cpp binds these to httplib.
+//
+// Bad input: a route throws ValidationError (-> 422 invalid-input, each field named) or
+// ProblemError (-> its own status, e.g. 400 for malformed JSON, 404 for an unknown bicycle).
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "store/result_cache.h"
+
+namespace bikestab::server {
+
+// Limits of one request.
+inline constexpr std::size_t kMaxBodyBytes = 256 * 1024;  // request body
+inline constexpr std::size_t kMaxSweepSpeeds = 5000;      // speeds of one sweep
+inline constexpr int kMaxJsonDepth = 32;                  // nesting of the request JSON
+
+struct ApiRequest {
+  std::string_view body;            // empty for GET
+  std::vector<std::string> params;  // path parameters, in the order of the template
+};
+
+struct ApiReply {
+  int status = 200;
+  std::string body;
+  std::string content_type = "application/json";
+  std::string cache;  // "hit" or "miss" for cached results, else empty
+  std::vector<std::pair<std::string, std::string>> headers = {};  // more headers, e.g. Location
+};
+
+struct ApiContext {
+  store::ResultCache& cache;
+  std::function<void(const std::string&)> log;  // one JSON line, for events such as cache failures
+};
+
+using RouteFn = ApiReply (*)(const ApiRequest&, ApiContext&);
+
+struct Route {
+  std::string_view method;  // "GET" or "POST"
+  std::string_view path;    // OpenAPI path template, e.g. "/api/v1/bicycles/{name}"
+  RouteFn handler;
+};
+
+// Every route of the API; GET /api/v1/openapi.json documents each one (tested).
+std::span<const Route> api_routes();
+
+// The OpenAPI 3 document (server/openapi.json, embedded at build time).
+std::string_view openapi_document();
+
+}  // namespace bikestab::server

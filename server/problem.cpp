@@ -1,0 +1,66 @@
+#include "server/problem.h"
+
+#include <nlohmann/json.hpp>
+
+namespace bikestab::server {
+
+namespace {
+
+constexpr std::size_t kMaxValueChars = 200;
+
+struct StatusInfo {
+  int status;
+  const char* type;
+  const char* title;
+};
+
+constexpr StatusInfo kStatuses[] = {
+    {400, "bad-request", "Bad request"},
+    {404, "not-found", "Not found"},
+    {405, "method-not-allowed", "Method not allowed"},
+    {408, "request-timeout", "Request timeout"},
+    {413, "payload-too-large", "Request body too large"},
+    {414, "uri-too-long", "Request URI too long"},
+    {415, "unsupported-media-type", "Unsupported media type"},
+    {416, "range-not-satisfiable", "Range not satisfiable"},
+    {422, "invalid-input", "Invalid input"},
+    {500, "internal-error", "Internal server error"},
+    {503, "unavailable", "Service unavailable"},
+};
+
+}  // namespace
+
+Problem invalid_input(const ValidationError& e) {
+  const auto& errors = e.errors();
+  std::string detail = errors.size() == 1 ? errors[0].field + ": " + errors[0].message
+                                          : std::to_string(errors.size()) + " fields are invalid; see errors";
+  return {422, "invalid-input", "Invalid input", std::move(detail), errors};
+}
+
+Problem status_problem(int status, std::string detail) {
+  for (const auto& s : kStatuses)
+    if (s.status == status) return {status, s.type, s.title, std::move(detail), {}};
+  return {status, status >= 500 ? "internal-error" : "bad-request", "HTTP " + std::to_string(status),
+          std::move(detail), {}};
+}
+
+std::string problem_body(const Problem& p, const std::string& instance) {
+  nlohmann::json j = {{"type", "/problems/" + p.type},
+                      {"title", p.title},
+                      {"status", p.status},
+                      {"detail", p.detail},
+                      {"instance", instance}};
+  if (!p.errors.empty()) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& e : p.errors) {
+      std::string value = e.value;
+      if (value.size() > kMaxValueChars) value = value.substr(0, kMaxValueChars) + "... (" + std::to_string(e.value.size()) + " characters)";
+      list.push_back({{"field", e.field}, {"value", value}, {"message", e.message}});
+    }
+    j["errors"] = std::move(list);
+  }
+  // replace: a field name or value may hold invalid UTF-8 from the request.
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+}  // namespace bikestab::server

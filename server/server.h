@@ -1,0 +1,52 @@
+// The bikestab HTTP service: the JSON API of server/api.h under /api/v1, the web page at /,
+// problem documents for every error, one JSON log line per request, and the SQLite result
+// cache. httplib stays behind this module.
+//
+//   Server s({.port = 0, .db_path = dir + "/cache.db"});   // binds a free loopback port
+//   s.start();  ... s.port() ...  s.stop();
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+
+namespace bikestab::server {
+
+struct Options {
+  std::string host = "127.0.0.1";  // loopback unless asked otherwise
+  int port = 8080;                 // 0: any free port (see Server::port())
+  std::string db_path = "./var/bikestab.db";
+  int threads = 0;                 // worker threads (one per open connection); 0: kDefaultThreads
+  std::string web_dir = BIKESTAB_DEFAULT_WEB_DIR;  // built web assets; a placeholder page if absent
+  // Receives each log line (a JSON object, no newline); default: stderr.
+  std::function<void(const std::string&)> log;
+};
+
+inline constexpr int kDefaultThreads = 16;
+
+class Server {
+ public:
+  // Opens the database (migrating it) and binds the socket. Throws std::runtime_error
+  // (store::StoreError for the database) when either fails.
+  explicit Server(Options options);
+  ~Server();  // stop(), then commits the cache's pending writes
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  int port() const;
+  const Options& options() const;
+
+  // Serves until stop(); returns false when the listening socket failed.
+  bool run();
+  // run() on a background thread; returns once the server accepts connections.
+  void start();
+  // Stops accepting, lets the requests in progress finish, joins start()'s thread.
+  // Idempotent, callable from any thread.
+  void stop();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace bikestab::server

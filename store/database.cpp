@@ -1,0 +1,149 @@
+#include "store/database.h"
+
+#include <sqlite3.h>
+
+#include "store/schema.h"
+
+namespace bikestab::store {
+
+namespace {
+
+[[noreturn]] void fail(sqlite3* db, const std::string& what) {
+  const char* file = db ? sqlite3_db_filename(db, "main") : nullptr;
+  throw StoreError("database " + std::string(file && *file ? file : "(unopened)") + ": " + what + ": " +
+                   (db ? sqlite3_errmsg(db) : "out of memory"));
+}
+
+}  // namespace
+
+// ---- Statement ----
+
+Statement::Statement(sqlite3* db, std::string_view sql) : db_(db), stmt_(nullptr) {
+  if (sqlite3_prepare_v3(db, sql.data(), static_cast<int>(sql.size()), SQLITE_PREPARE_PERSISTENT, &stmt_, nullptr) !=
+      SQLITE_OK)
+    fail("prepare");
+}
+
+Statement::~Statement() { sqlite3_finalize(stmt_); }
+
+Statement::Statement(Statement&& other) noexcept : db_(other.db_), stmt_(other.stmt_) { other.stmt_ = nullptr; }
+
+void Statement::fail(const char* what) const { store::fail(db_, what); }
+
+Statement& Statement::bind(int index, std::string_view text) {
+  if (sqlite3_bind_text64(stmt_, index, text.data(), text.size(), SQLITE_TRANSIENT, SQLITE_UTF8) != SQLITE_OK)
+    fail("bind");
+  return *this;
+}
+
+Statement& Statement::bind(int index, std::int64_t value) {
+  if (sqlite3_bind_int64(stmt_, index, value) != SQLITE_OK) fail("bind");
+  return *this;
+}
+
+bool Statement::step() {
+  const int rc = sqlite3_step(stmt_);
+  if (rc == SQLITE_ROW) return true;
+  if (rc == SQLITE_DONE) return false;
+  sqlite3_reset(stmt_);
+  fail("step");
+}
+
+std::string Statement::text(int column) const {
+  const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(stmt_, column));
+  return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(stmt_, column))) : std::string();
+}
+
+std::int64_t Statement::integer(int column) const { return sqlite3_column_int64(stmt_, column); }
+
+void Statement::reset() {
+  sqlite3_reset(stmt_);
+  sqlite3_clear_bindings(stmt_);
+}
+
+// ---- Database ----
+
+Database::Database(const std::string& path) : path_(path) {
+  // NOMUTEX: one thread at a time per connection, by contract.
+  const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX;
+  if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
+    const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
+    sqlite3_close(db_);
+    throw StoreError("database " + path + ": cannot open: " + msg);
+  }
+  try {
+    sqlite3_extended_result_codes(db_, 1);
+    sqlite3_busy_timeout(db_, kBusyTimeoutMs);
+    if (journal_mode() != "wal") {
+      auto st = prepare("PRAGMA journal_mode=WAL");
+      const std::string mode = st.step() ? st.text(0) : "";
+      if (mode != "wal") throw StoreError("database " + path + ": cannot enable WAL mode (journal_mode is '" + mode + "')");
+    }
+    // In WAL mode NORMAL never corrupts the file; a crash of the process loses nothing committed.
+    exec("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON;");
+    migrate();
+  } catch (...) {
+    sqlite3_close(db_);
+    throw;
+  }
+}
+
+Database::~Database() { sqlite3_close(db_); }
+
+void Database::exec(std::string_view sql) {
+  const std::string text(sql);
+  char* err = nullptr;
+  if (sqlite3_exec(db_, text.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+    const std::string msg = err ? err : "unknown error";
+    sqlite3_free(err);
+    throw StoreError("database " + path_ + ": " + msg);
+  }
+}
+
+int Database::schema_version() {
+  auto st = prepare("SELECT coalesce(max(version), 0) FROM schema_version");
+  return st.step() ? static_cast<int>(st.integer(0)) : 0;
+}
+
+std::string Database::integrity_check() {
+  auto st = prepare("PRAGMA integrity_check");
+  std::string out;
+  while (st.step()) {
+    if (!out.empty()) out += '\n';
+    out += st.text(0);
+  }
+  return out;
+}
+
+std::string Database::journal_mode() {
+  auto st = prepare("PRAGMA journal_mode");
+  return st.step() ? st.text(0) : "";
+}
+
+void Database::migrate() {
+  // IMMEDIATE: two processes opening a new file at once migrate it once, one after the other.
+  exec("BEGIN IMMEDIATE");
+  try {
+    exec("CREATE TABLE IF NOT EXISTS schema_version ("
+         " version INTEGER PRIMARY KEY,"
+         " applied TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now')))");
+    const int current = schema_version();
+    const int latest = latest_schema_version();
+    if (current > latest)
+      throw StoreError("database " + path_ + ": schema version " + std::to_string(current) +
+                       " is newer than this build understands (" + std::to_string(latest) + ")");
+    for (const Migration& m : migrations()) {
+      if (m.version <= current) continue;
+      exec(m.sql);
+      prepare("INSERT INTO schema_version(version) VALUES (?)").bind(1, std::int64_t{m.version}).step();
+    }
+    exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
+int latest_schema_version() { return migrations().empty() ? 0 : migrations().back().version; }
+
+}  // namespace bikestab::store

@@ -1,0 +1,83 @@
+// The SQLite adapter: one connection to one database file, opened in WAL mode with a busy
+// timeout, its schema brought to the latest version on open (store/schema.cpp lists the
+// migrations). Nothing outside store/ includes sqlite3.h.
+//
+// A Database (and its Statements) is used by one thread at a time; open one per thread.
+// WAL mode with synchronous=NORMAL: a committed transaction survives a crash of the process
+// (kill -9); the file is never left corrupt.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+struct sqlite3;
+struct sqlite3_stmt;
+
+namespace bikestab::store {
+
+// Any failure of the database: cannot open, not a database, disk full, busy beyond the
+// timeout, a schema newer than this build. what() names the file and SQLite's message.
+class StoreError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A prepared statement; parameters are 1-based, columns 0-based.
+class Statement {
+ public:
+  Statement(sqlite3* db, std::string_view sql);
+  ~Statement();
+  Statement(Statement&& other) noexcept;
+  Statement& operator=(Statement&&) = delete;
+  Statement(const Statement&) = delete;
+
+  Statement& bind(int index, std::string_view text);
+  Statement& bind(int index, std::int64_t value);
+  bool step();  // true while a row is available; throws on error
+  std::string text(int column) const;
+  std::int64_t integer(int column) const;
+  void reset();  // ready for new bindings
+
+ private:
+  [[noreturn]] void fail(const char* what) const;
+  sqlite3* db_;
+  sqlite3_stmt* stmt_;
+};
+
+class Database {
+ public:
+  // How long a statement waits for another connection's lock before failing.
+  static constexpr int kBusyTimeoutMs = 5000;
+
+  // Opens (creating the file if needed), enables WAL, and applies the pending migrations in
+  // one transaction. Throws StoreError, also when the file's schema is newer than this build.
+  explicit Database(const std::string& path);
+  ~Database();
+  Database(const Database&) = delete;
+  Database& operator=(const Database&) = delete;
+
+  // One or more statements that return no rows.
+  void exec(std::string_view sql);
+  Statement prepare(std::string_view sql) { return Statement(db_, sql); }
+
+  // The highest migration applied to this file.
+  int schema_version();
+  // PRAGMA integrity_check: "ok" when the file is sound, else SQLite's findings.
+  std::string integrity_check();
+  // "wal" once opened (PRAGMA journal_mode).
+  std::string journal_mode();
+
+  const std::string& path() const { return path_; }
+
+ private:
+  void migrate();
+  std::string path_;
+  sqlite3* db_ = nullptr;
+};
+
+// The version the migrations in store/schema.cpp lead to.
+int latest_schema_version();
+
+}  // namespace bikestab::store

@@ -1,0 +1,234 @@
+#include "store/result_cache.h"
+
+#include <cctype>
+#include <chrono>
+#include <charconv>
+#include <cstdio>
+
+#include "store/engine_version_data.h"
+#include "store/sha256.h"
+
+namespace bikestab::store {
+
+namespace {
+
+// Beyond this many queued results put() waits for the writer (bounded memory under overload).
+constexpr std::size_t kMaxQueued = 4096;
+// A batch is committed when it holds kMaxBatch results or kBatchDelay after its first one.
+constexpr std::size_t kMaxBatch = 256;
+constexpr std::chrono::milliseconds kBatchDelay{5};
+
+// %.17g: the shortest form that is exact for every double (to_chars with a precision is
+// specified to print what printf does, and is several times faster).
+std::string exact(double x) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general, 17);
+  return std::string(buf, r.ptr);
+}
+
+// Names of a non-benchmark parametrisation come from the request: escape all but [A-Za-z0-9_]
+// so that no name can forge a line of the canonical text.
+std::string escaped(std::string_view name) {
+  std::string out;
+  for (const char ch : name) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (std::isalnum(u) || ch == '_') {
+      out += ch;
+    } else {
+      char buf[4];
+      std::snprintf(buf, sizeof buf, "%%%02X", u);
+      out += buf;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string_view engine_version() { return BIKESTAB_ENGINE_VERSION; }
+
+// Appends each piece (appending also avoids GCC 12's false -Wrestrict on "literal" + string).
+template <class... Pieces>
+void append(std::string& out, const Pieces&... pieces) {
+  (out.append(std::string_view(pieces)), ...);
+}
+
+CacheKey result_key(std::string_view kind, const Bike& bike, Model model, std::span<const double> speeds) {
+  CacheKey key{std::string(kind), model_name(model), {}, {}};
+  std::string& t = key.canonical;
+  t.reserve(1024 + 25 * speeds.size());
+  append(t, "bikestab result v1\nengine ", engine_version(), "\nkind ", escaped(kind), "\nmodel ", key.model,
+         "\nparametrisation ", escaped(bike.parametrisation), "\n");
+  if (bike.parametrisation == "benchmark") {
+    for (std::size_t i = 0; i < Params::kCount; ++i) append(t, kParamNames[i], " ", exact(bike.params[i]), "\n");
+  } else {
+    for (const auto& [name, value] : bike.values) append(t, escaped(name), " ", exact(value), "\n");  // sorted
+  }
+  if (!speeds.empty()) {
+    t += "speeds";
+    for (const double v : speeds) append(t, " ", exact(v));
+    t += "\n";
+  }
+  key.hash = sha256_hex(t);
+  return key;
+}
+
+struct ResultCache::Entry {
+  CacheKey key;
+  std::string result;
+};
+
+struct ResultCache::Reader {
+  explicit Reader(const std::string& path)
+      : db(path), select(db.prepare("SELECT canonical, result FROM results WHERE hash = ?")) {}
+  Database db;
+  Statement select;
+};
+
+ResultCache::ResultCache(const std::string& path)
+    : path_(path),
+      writer_db_(path),  // opens and migrates
+      insert_(writer_db_.prepare(
+          "INSERT INTO results(hash, kind, model, engine, canonical, result) VALUES (?, ?, ?, ?, ?, ?) "
+          "ON CONFLICT(hash) DO UPDATE SET kind = excluded.kind, model = excluded.model, engine = excluded.engine, "
+          "canonical = excluded.canonical, result = excluded.result, created = excluded.created")) {
+  writer_db_.prepare("DELETE FROM results WHERE engine <> ?").bind(1, engine_version()).step();
+  readers_.push_back(std::make_unique<Reader>(path));
+  writer_ = std::thread([this] { write_loop(); });
+}
+
+ResultCache::~ResultCache() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  queued_cv_.notify_all();
+  writer_.join();
+}
+
+std::unique_ptr<ResultCache::Reader> ResultCache::acquire_reader() {
+  {
+    std::lock_guard lock(mutex_);
+    if (!readers_.empty()) {
+      auto r = std::move(readers_.back());
+      readers_.pop_back();
+      return r;
+    }
+  }
+  return std::make_unique<Reader>(path_);  // one per concurrent reader, kept afterwards
+}
+
+void ResultCache::release_reader(std::unique_ptr<Reader> r) {
+  std::lock_guard lock(mutex_);
+  readers_.push_back(std::move(r));
+}
+
+std::optional<std::string> ResultCache::find(const CacheKey& key) {
+  {
+    std::lock_guard lock(mutex_);
+    if (auto it = pending_.find(key.hash); it != pending_.end() && it->second->key.canonical == key.canonical) {
+      ++stats_.hits;
+      return it->second->result;
+    }
+  }
+  auto reader = acquire_reader();
+  std::optional<std::string> out;
+  try {
+    reader->select.bind(1, key.hash);
+    if (reader->select.step() && reader->select.text(0) == key.canonical) out = reader->select.text(1);
+    reader->select.reset();
+  } catch (...) {
+    reader->select.reset();
+    release_reader(std::move(reader));
+    throw;
+  }
+  release_reader(std::move(reader));
+  std::lock_guard lock(mutex_);
+  ++(out ? stats_.hits : stats_.misses);
+  return out;
+}
+
+void ResultCache::put(const CacheKey& key, std::string result) {
+  auto entry = std::make_shared<const Entry>(Entry{key, std::move(result)});
+  {
+    std::unique_lock lock(mutex_);
+    progress_cv_.wait(lock, [&] { return queue_.size() < kMaxQueued || stopping_; });
+    pending_[key.hash] = entry;
+    queue_.push_back(std::move(entry));
+    ++enqueued_;
+    if (queue_.size() != 1 && queue_.size() != kMaxBatch) return;  // the writer is awake or waiting out its delay
+  }
+  queued_cv_.notify_one();
+}
+
+void ResultCache::flush() {
+  std::unique_lock lock(mutex_);
+  const std::uint64_t target = enqueued_;
+  ++flush_waiters_;
+  queued_cv_.notify_one();
+  progress_cv_.wait(lock, [&] { return done_ >= target; });
+  --flush_waiters_;
+}
+
+std::int64_t ResultCache::committed_rows() {
+  auto reader = acquire_reader();
+  auto st = reader->db.prepare("SELECT count(*) FROM results");
+  const std::int64_t n = st.step() ? st.integer(0) : 0;
+  release_reader(std::move(reader));
+  return n;
+}
+
+ResultCache::Stats ResultCache::stats() const {
+  std::lock_guard lock(mutex_);
+  return stats_;
+}
+
+void ResultCache::write_loop() {
+  for (;;) {
+    std::vector<std::shared_ptr<const Entry>> batch;
+    {
+      std::unique_lock lock(mutex_);
+      queued_cv_.wait(lock, [&] { return !queue_.empty() || stopping_; });
+      // Let a batch gather: one transaction (and one wake-up) for many results. Queued results
+      // are visible to find() meanwhile; flush() and shutdown cut the wait short.
+      queued_cv_.wait_for(lock, kBatchDelay,
+                          [&] { return stopping_ || flush_waiters_ > 0 || queue_.size() >= kMaxBatch; });
+      if (queue_.empty()) return;  // stopping, nothing left
+      batch.swap(queue_);
+    }
+    progress_cv_.notify_all();  // room in the queue again
+    std::string error;
+    try {
+      writer_db_.exec("BEGIN IMMEDIATE");
+      for (const auto& e : batch) {
+        insert_.bind(1, e->key.hash).bind(2, e->key.kind).bind(3, e->key.model).bind(4, engine_version());
+        insert_.bind(5, e->key.canonical).bind(6, e->result).step();
+        insert_.reset();
+      }
+      writer_db_.exec("COMMIT");
+    } catch (const std::exception& ex) {
+      error = ex.what();
+      insert_.reset();
+      try {
+        writer_db_.exec("ROLLBACK");
+      } catch (const std::exception&) {
+        // no transaction open: nothing to undo
+      }
+    }
+    {
+      std::lock_guard lock(mutex_);
+      for (const auto& e : batch)
+        if (auto it = pending_.find(e->key.hash); it != pending_.end() && it->second == e) pending_.erase(it);
+      done_ += batch.size();
+      if (error.empty()) {
+        stats_.committed += static_cast<std::int64_t>(batch.size());
+      } else {
+        stats_.write_errors += static_cast<std::int64_t>(batch.size());
+        stats_.last_error = error;
+      }
+    }
+    progress_cv_.notify_all();
+  }
+}
+
+}  // namespace bikestab::store

@@ -1,0 +1,94 @@
+// The result cache: engine results (bands, matrices, sweeps, ...) stored in the SQLite
+// database under the SHA-256 of a canonical text that names everything they depend on:
+// the engine version, the kind of result, the model, every parameter of the bicycle (exact,
+// %.17g) and, for sweeps, the speeds. The canonical text is stored beside the result and
+// compared on lookup, so a hash collision is a miss, never a wrong answer.
+//
+// Thread-safe. Lookups use a pool of read connections (WAL: readers never block the writer).
+// put() returns at once: one writer thread commits what is queued in batches (one transaction
+// per batch, at most 5 ms after its first result); a queued result is already visible to find().
+// A crash of the process loses at most the results of that last batch, never the file.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <thread>
+#include <unordered_map>
+#include <vector>
+
+#include "core/engine.h"
+#include "store/database.h"
+
+namespace bikestab::store {
+
+// The version of the engine whose results the cache holds: the project version and a hash of
+// the sources of core/ taken at build time, so a result never outlives the code that made it.
+std::string_view engine_version();
+
+struct CacheKey {
+  std::string kind;       // "band", "matrices", "sweep", ...
+  std::string model;      // model_name()
+  std::string canonical;  // the canonical text
+  std::string hash;       // sha256_hex(canonical)
+};
+
+// The key of one computation. Benchmark parameters in the order of kParamNames, those of
+// another parametrisation sorted by name; `speeds` for results that depend on them.
+CacheKey result_key(std::string_view kind, const Bike& bike, Model model, std::span<const double> speeds = {});
+
+class ResultCache {
+ public:
+  struct Stats {
+    std::int64_t hits = 0, misses = 0;
+    std::int64_t committed = 0;     // results written by this instance
+    std::int64_t write_errors = 0;  // results lost because a batch failed to commit
+    std::string last_error;
+  };
+
+  // Opens (and migrates) the database; drops results of other engine versions.
+  explicit ResultCache(const std::string& path);
+  ~ResultCache();  // commits what is queued
+  ResultCache(const ResultCache&) = delete;
+  ResultCache& operator=(const ResultCache&) = delete;
+
+  // The stored result, or nullopt. Throws StoreError when the database cannot be read.
+  std::optional<std::string> find(const CacheKey& key);
+  // Queues `result` for the writer; blocks only when the queue is full.
+  void put(const CacheKey& key, std::string result);
+  // Blocks until everything put before the call is committed (or has failed).
+  void flush();
+
+  std::int64_t committed_rows();  // rows in the database
+  Stats stats() const;
+  const std::string& path() const { return path_; }
+
+ private:
+  struct Entry;
+  struct Reader;
+  void write_loop();
+  std::unique_ptr<Reader> acquire_reader();
+  void release_reader(std::unique_ptr<Reader> r);
+
+  std::string path_;
+  mutable std::mutex mutex_;
+  std::condition_variable queued_cv_;    // the writer waits for work
+  std::condition_variable progress_cv_;  // flush() and full queues wait for the writer
+  std::unordered_map<std::string, std::shared_ptr<const Entry>> pending_;  // by hash
+  std::vector<std::shared_ptr<const Entry>> queue_;
+  std::uint64_t enqueued_ = 0, done_ = 0;
+  int flush_waiters_ = 0;
+  bool stopping_ = false;
+  Stats stats_;
+  std::vector<std::unique_ptr<Reader>> readers_;
+  Database writer_db_;  // used by the writer thread only
+  Statement insert_;
+  std::thread writer_;
+};
+
+}  // namespace bikestab::store

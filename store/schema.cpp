@@ -1,0 +1,31 @@
+#include "store/schema.h"
+
+namespace bikestab::store {
+
+namespace {
+
+// Append new migrations at the end with the next version; never edit one that has shipped.
+// (The studies add their tables as migration 2.)
+constexpr Migration kMigrations[] = {
+    {1, R"sql(
+      -- Results of the engine, keyed by the SHA-256 of their canonical text (store/result_cache.h).
+      -- `canonical` is compared on every lookup, so a hash collision is a miss, never a wrong answer.
+      CREATE TABLE results (
+        id        INTEGER PRIMARY KEY,
+        hash      TEXT NOT NULL UNIQUE,   -- sha256_hex(canonical)
+        kind      TEXT NOT NULL,          -- band | matrices | sweep | ...
+        model     TEXT NOT NULL,          -- closed-form | multibody
+        engine    TEXT NOT NULL,          -- engine_version() of the build that computed it
+        canonical TEXT NOT NULL,          -- everything the result depends on
+        result    TEXT NOT NULL,          -- the JSON document, exactly as served
+        created   TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
+      );
+      CREATE INDEX results_by_engine ON results(engine);
+    )sql"},
+};
+
+}  // namespace
+
+std::span<const Migration> migrations() { return kMigrations; }
+
+}  // namespace bikestab::store

@@ -1,0 +1,838 @@
+// The HTTP service, for real: a Server on a free loopback port inside the test process, its
+// SQLite cache in a temporary directory, httplib::Client (and raw sockets for what a client
+// library will not send). Every route, every error class, cache hits, the CLI's numbers to the
+// last digit, and a database that survives kill -9 of the real `bikestab serve`.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <netinet/in.h>
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "core/engine.h"
+#include "core/presets.h"
+#include "core/results_json.h"
+#include "server/api.h"
+#include "server/server.h"
+#include "store/database.h"
+#include "store/result_cache.h"
+#include "store/sha256.h"
+#include "tests/temp_dir.h"
+
+// Last: httplib.h pulls in <resolv.h>, whose `_res` macro breaks Eigen headers included after it.
+#include <httplib.h>
+
+namespace bikestab::server {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr const char* kJson = "application/json";
+constexpr const char* kProblem = "application/problem+json";
+
+using test::TempDir;
+
+// Waits (bounded) until `ready()` holds; false on timeout. Never a timing assertion.
+template <class F>
+bool eventually(F&& ready, std::chrono::seconds limit = std::chrono::seconds(20)) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  while (!ready()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
+
+// The first non-empty run of digits (or of the characters `chars`) right after an occurrence
+// of `prefix` in `text`; empty when there is none.
+std::string digits_after(const std::string& text, const std::string& prefix, const char* chars = "0123456789") {
+  for (auto at = text.find(prefix); at != std::string::npos; at = text.find(prefix, at + 1)) {
+    const auto from = at + prefix.size();
+    const auto to = std::min(text.find_first_not_of(chars, from), text.size());
+    if (to > from) return text.substr(from, to - from);
+  }
+  return "";
+}
+
+// Raw HTTP/1.1 over a socket: for chunked bodies, bad request lines and the like.
+std::string raw_request(int port, const std::string& bytes) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    ::close(fd);
+    return "";
+  }
+  std::size_t sent = 0;
+  while (sent < bytes.size()) {
+    const ssize_t n = ::send(fd, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
+    if (n <= 0) break;
+    sent += static_cast<std::size_t>(n);
+  }
+  std::string out;
+  char buf[4096];
+  timeval tv{10, 0};
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  for (;;) {
+    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+    if (n <= 0) break;
+    out.append(buf, static_cast<std::size_t>(n));
+    // One response is enough: stop at the end of its body.
+    const auto head_end = out.find("\r\n\r\n");
+    if (head_end == std::string::npos) continue;
+    const std::string length = digits_after(out.substr(0, head_end), "Content-Length: ");
+    if (!length.empty() && out.size() >= head_end + 4 + std::stoul(length)) break;
+  }
+  ::close(fd);
+  return out;
+}
+
+int raw_status(const std::string& response) {
+  return response.size() > 12 ? std::atoi(response.substr(9, 3).c_str()) : 0;
+}
+
+std::string raw_body(const std::string& response) {
+  const auto p = response.find("\r\n\r\n");
+  return p == std::string::npos ? "" : response.substr(p + 4);
+}
+
+std::string run_cli(const std::string& args) {
+  const std::string cmd = std::string(BIKESTAB_BINARY) + " " + args + " 2>/dev/null";
+  FILE* f = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, f)) out.append(buf, n);
+  pclose(f);
+  return out;
+}
+
+// The literal text of a number field in a JSON document, as printed.
+std::string number_text(const std::string& doc, const std::string& field) {
+  std::string prefix = "\"";
+  prefix.append(field).append("\":");
+  const std::string compact = digits_after(doc, prefix, "-+0123456789.eE");       // {"a":1.5}
+  const std::string spaced = digits_after(doc, prefix + " ", "-+0123456789.eE");  // {"a": 1.5}, the CLI's dump(2)
+  const std::string& text = compact.empty() ? spaced : compact;
+  return text.empty() ? "(absent)" : text;
+}
+
+std::string fresh(const std::string& kind, const std::string& preset) {
+  Bike b;
+  const Preset* p = find_preset(preset);
+  b.params = p->params;
+  const Canonical m = linearise(b, Model::closed_form);
+  json j;
+  if (kind == "band") {
+    const Band band = stability_band(m);
+    const Sensitivities s = band_sensitivities(b.params, band);
+    j = to_json(band, &s);
+  } else {
+    j = to_json(m);
+  }
+  j["model"] = "closed-form";
+  j["parametrisation"] = "benchmark";
+  return j.dump();
+}
+
+json benchmark_design(double c) { return {{"preset", "benchmark"}, {"overrides", {{"c", c}}}}; }
+
+class ServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    Options o;
+    o.port = 0;
+    o.db_path = dir.file("cache.db");
+    o.threads = 8;
+    o.web_dir = dir.file("no-web-assets");
+    o.log = [this](const std::string& line) {
+      std::lock_guard lock(log_mutex);
+      log_lines.push_back(line);
+    };
+    server = std::make_unique<Server>(o);
+    server->start();
+    client = std::make_unique<httplib::Client>("127.0.0.1", server->port());
+    client->set_read_timeout(30, 0);
+  }
+  void TearDown() override {
+    client.reset();
+    server.reset();
+  }
+
+  httplib::Result post(const std::string& path, const std::string& body) { return client->Post(path.c_str(), body, kJson); }
+  httplib::Result post(const std::string& path, const json& body) { return post(path, body.dump()); }
+
+  // A 200 JSON answer (of a cached route whose X-Bikestab-Cache says `cache`, when given);
+  // false when the request failed.
+  static bool json_answer(const httplib::Result& r, const std::string& cache = "") {
+    if (!r) return false;
+    EXPECT_EQ(r->status, 200) << r->body;
+    EXPECT_EQ(r->get_header_value("Content-Type"), kJson);
+    if (!cache.empty()) {
+      EXPECT_EQ(r->get_header_value("X-Bikestab-Cache"), cache);
+    }
+    return r->status == 200;
+  }
+
+  // A problem document with the given status and type; returns it parsed.
+  json expect_problem(const httplib::Result& r, int status, const std::string& type) {
+    EXPECT_TRUE(r) << "no response";
+    if (!r) return {};
+    EXPECT_EQ(r->status, status) << r->body;
+    EXPECT_EQ(r->get_header_value("Content-Type"), kProblem);
+    const json p = json::parse(r->body);
+    EXPECT_EQ(p.at("type"), "/problems/" + type);
+    EXPECT_EQ(p.at("status"), status);
+    EXPECT_TRUE(p.at("title").is_string());
+    EXPECT_FALSE(p.at("detail").get<std::string>().empty());
+    return p;
+  }
+  // A 422 naming exactly these fields.
+  json expect_invalid(const httplib::Result& r, const std::set<std::string>& fields) {
+    const json p = expect_problem(r, 422, "invalid-input");
+    std::set<std::string> named;
+    for (const auto& e : p.value("errors", json::array())) {
+      named.insert(e.at("field").get<std::string>());
+      EXPECT_TRUE(e.at("value").is_string());
+      EXPECT_FALSE(e.at("message").get<std::string>().empty());
+    }
+    EXPECT_EQ(named, fields) << p.dump();
+    return p;
+  }
+
+  TempDir dir;
+  std::mutex log_mutex;
+  std::vector<std::string> log_lines;
+  std::unique_ptr<Server> server;
+  std::unique_ptr<httplib::Client> client;
+};
+
+// ---- Routes ----
+
+TEST_F(ServerTest, Health) {
+  auto r = client->Get("/api/v1/health");
+  ASSERT_TRUE(json_answer(r));
+  EXPECT_EQ(r->get_header_value("X-Bikestab-Engine"), store::engine_version());
+  const json j = json::parse(r->body);
+  EXPECT_EQ(j.at("status"), "ok");
+  EXPECT_EQ(j.at("engine"), store::engine_version());
+  EXPECT_EQ(j.at("schema_version"), store::latest_schema_version());
+}
+
+TEST_F(ServerTest, BicyclesListsEveryPreset) {
+  auto r = client->Get("/api/v1/bicycles");
+  ASSERT_TRUE(json_answer(r));
+  const json list = json::parse(r->body);
+  ASSERT_EQ(list.size(), presets().size());
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    EXPECT_EQ(list[i].at("name"), presets()[i].name);
+    EXPECT_EQ(list[i].at("description"), presets()[i].description);
+    EXPECT_EQ(list[i].at("parametrisation"), presets()[i].parametrisation);
+  }
+}
+
+TEST_F(ServerTest, OneBicycleAndItsParameters) {
+  auto r = client->Get("/api/v1/bicycles/benchmark");
+  ASSERT_TRUE(json_answer(r));
+  const json j = json::parse(r->body);
+  EXPECT_EQ(j.at("name"), "benchmark");
+  EXPECT_EQ(j.at("parametrisation"), "benchmark");
+  EXPECT_EQ(j.at("parameters"), params_to_json(find_preset("benchmark")->params));
+
+  const json p = expect_problem(client->Get("/api/v1/bicycles/no-such-bike"), 404, "not-found");
+  EXPECT_NE(p.at("detail").get<std::string>().find("no-such-bike"), std::string::npos);
+  EXPECT_EQ(p.at("instance"), "/api/v1/bicycles/no-such-bike");
+}
+
+TEST_F(ServerTest, EigenvaluesEqualTheEngine) {
+  auto r = post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", "benchmark"}}}, {"speed", 5.0}, {"model", "closed-form"}});
+  ASSERT_TRUE(json_answer(r));
+  EXPECT_FALSE(r->has_header("X-Bikestab-Cache"));  // computed every time, never cached
+  json expected = to_json(eigen_at(canonical_matrices(find_preset("benchmark")->params), 5.0));
+  expected["model"] = "closed-form";
+  expected["parametrisation"] = "benchmark";
+  EXPECT_EQ(r->body, expected.dump());
+  const json j = json::parse(r->body);
+  EXPECT_EQ(j.at("speed"), 5.0);
+  EXPECT_EQ(j.at("stable"), true);  // 5 m/s lies inside the benchmark's band
+  ASSERT_EQ(j.at("eigenvalues").size(), 4u);
+  for (const auto& e : j.at("eigenvalues")) {
+    for (const char* k : {"re", "im", "mode", "eigenvector"}) EXPECT_TRUE(e.contains(k)) << k;
+  }
+}
+
+TEST_F(ServerTest, SweepOverARangeAndAnArray) {
+  const json range = {{"bicycle", {{"preset", "benchmark"}}}, {"speeds", {{"from", 0}, {"to", 10}, {"step", 0.5}}}};
+  auto r = post("/api/v1/sweep", range);
+  ASSERT_TRUE(json_answer(r, "miss"));
+  const std::vector<double> speeds = speed_range(0, 10, 0.5);
+  json expected = to_json(sweep(canonical_matrices(find_preset("benchmark")->params), speeds));
+  expected["model"] = "closed-form";
+  expected["parametrisation"] = "benchmark";
+  EXPECT_EQ(r->body, expected.dump());
+  const json j = json::parse(r->body);
+  EXPECT_EQ(j.at("speeds").size(), 21u);
+  std::set<std::string> modes;
+  for (const auto& c : j.at("modes")) modes.insert(c.at("mode"));
+  EXPECT_TRUE(modes.count("weave") && modes.count("capsize") && modes.count("castor"));
+
+  auto again = post("/api/v1/sweep", range);
+  ASSERT_TRUE(json_answer(again, "hit"));
+  EXPECT_EQ(again->body, r->body);
+
+  // The same speeds as an explicit array: the same numbers (and the same cache entry).
+  auto arr = post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", speeds}});
+  ASSERT_TRUE(json_answer(arr, "hit"));
+  EXPECT_EQ(arr->body, r->body);
+}
+
+TEST_F(ServerTest, BandIsCachedAndEqualsAFreshComputation) {
+  const json req = {{"bicycle", {{"preset", "benchmark"}}}};
+  auto miss = post("/api/v1/band", req);
+  ASSERT_TRUE(json_answer(miss, "miss"));
+  EXPECT_EQ(miss->body, fresh("band", "benchmark"));
+  const json j = json::parse(miss->body);
+  for (const char* k : {"weave_speed", "capsize_speed", "stable_intervals", "sensitivities", "crossings"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  ASSERT_EQ(j.at("stable_intervals").size(), 1u);
+  EXPECT_EQ(j.at("sensitivities").at("weave_speed").size(), Params::kCount);
+
+  auto hit = post("/api/v1/band", req);
+  ASSERT_TRUE(json_answer(hit, "hit"));
+  EXPECT_EQ(hit->body, miss->body);
+
+  // The same bicycle spelt out as 26 numbers is the same cache entry.
+  auto spelt = post("/api/v1/band", json{{"bicycle", {{"parameters", params_to_json(find_preset("benchmark")->params)}}}});
+  ASSERT_TRUE(json_answer(spelt, "hit"));
+  EXPECT_EQ(spelt->body, miss->body);
+
+  // A committed entry (after a restart of the cache) is still equal to a fresh computation.
+  client.reset();
+  server.reset();
+  Options o;
+  o.port = 0;
+  o.db_path = dir.file("cache.db");
+  o.log = [](const std::string&) {};
+  server = std::make_unique<Server>(o);
+  server->start();
+  client = std::make_unique<httplib::Client>("127.0.0.1", server->port());
+  auto after = post("/api/v1/band", req);
+  ASSERT_TRUE(json_answer(after, "hit"));
+  EXPECT_EQ(after->body, fresh("band", "benchmark"));
+}
+
+TEST_F(ServerTest, BenchmarkBandEqualsTheCliToTheLastDigit) {
+  const std::string cli = run_cli("band --bike benchmark --json");
+  ASSERT_NE(cli.find("weave_speed"), std::string::npos) << cli;
+  auto r = post("/api/v1/band", json{{"bicycle", {{"preset", "benchmark"}}}});
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200);
+  for (const char* field : {"weave_speed", "capsize_speed"}) {
+    EXPECT_EQ(number_text(r->body, field), number_text(cli, field)) << field;
+    EXPECT_NE(number_text(r->body, field), "(absent)");
+  }
+  // ... and every other field the two print (the CLI adds a few of its own).
+  const json api = json::parse(r->body), printed = json::parse(cli);
+  for (const auto& [key, value] : api.items()) EXPECT_EQ(value, printed.at(key)) << key;
+}
+
+TEST_F(ServerTest, MatricesAreCachedAndEqualTheEngine) {
+  const json req = {{"bicycle", {{"preset", "benchmark"}}}};
+  auto r = post("/api/v1/matrices", req);
+  ASSERT_TRUE(json_answer(r, "miss"));
+  EXPECT_EQ(r->body, fresh("matrices", "benchmark"));
+  auto hit = post("/api/v1/matrices", req);
+  ASSERT_TRUE(json_answer(hit, "hit"));
+  EXPECT_EQ(hit->body, r->body);
+  const json j = json::parse(r->body);
+  for (const char* k : {"M", "C1", "K0", "K2"}) EXPECT_EQ(j.at(k).size(), 2u) << k;
+  // Cache entries are per result kind: the band of this bicycle is not there yet.
+  EXPECT_TRUE(json_answer(post("/api/v1/band", req), "miss"));
+}
+
+TEST_F(ServerTest, ModelIsPartOfTheKey) {
+  const json closed = {{"bicycle", {{"preset", "benchmark"}}}, {"model", "closed-form"}};
+  const json multi = {{"bicycle", {{"preset", "benchmark"}}}, {"model", "multibody"}};
+  EXPECT_TRUE(json_answer(post("/api/v1/matrices", closed), "miss"));
+  auto b = post("/api/v1/matrices", multi);
+  ASSERT_TRUE(json_answer(b, "miss"));
+  EXPECT_EQ(json::parse(b->body).at("model"), "multibody");
+}
+
+TEST_F(ServerTest, OpenApiDocumentsEveryRoute) {
+  auto r = client->Get("/api/v1/openapi.json");
+  ASSERT_TRUE(json_answer(r));
+  const json doc = json::parse(r->body);
+  EXPECT_EQ(doc.at("openapi").get<std::string>().substr(0, 2), "3.");
+  for (const Route& route : api_routes()) {
+    std::string method(route.method);
+    for (char& c : method) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    ASSERT_TRUE(doc.at("paths").contains(std::string(route.path))) << route.path << " is missing from the OpenAPI document";
+    const json& op = doc["paths"][std::string(route.path)];
+    ASSERT_TRUE(op.contains(method)) << route.method << " " << route.path << " is missing from the OpenAPI document";
+    EXPECT_TRUE(op[method].contains("responses"));
+  }
+  // ... and documents nothing that is not a route.
+  std::size_t operations = 0;
+  for (const auto& [path, ops] : doc.at("paths").items()) operations += ops.size();
+  EXPECT_EQ(operations, api_routes().size());
+
+  // Every $ref points at something that exists.
+  std::vector<const json*> stack = {&doc};
+  while (!stack.empty()) {
+    const json* j = stack.back();
+    stack.pop_back();
+    if (j->is_object() && j->contains("$ref")) {
+      const std::string ref = (*j)["$ref"];
+      ASSERT_EQ(ref.rfind("#/", 0), 0u) << ref;
+      EXPECT_NO_THROW((void)doc.at(json::json_pointer(ref.substr(1)))) << ref << " does not resolve";
+    }
+    if (j->is_structured())
+      for (const auto& child : *j) stack.push_back(&child);
+  }
+}
+
+TEST_F(ServerTest, DocumentedExamplesGiveTheDocumentedResponses) {
+  const json doc = json::parse(std::string(openapi_document()));
+  auto resolve = [&](const json& schema) -> const json& {
+    return schema.contains("$ref") ? doc.at(json::json_pointer(schema["$ref"].get<std::string>().substr(1))) : schema;
+  };
+  for (const Route& route : api_routes()) {
+    // The studies' examples answer 202 and need a stored study: tests/studies_test.cpp runs them.
+    if (route.path.rfind("/api/v1/studies", 0) == 0) continue;
+    std::string path(route.path);
+    const json& op = doc["paths"][path][route.method == "GET" ? "get" : "post"];
+    for (const auto& param : op.value("parameters", json::array())) {
+      std::string placeholder = "{";
+      placeholder.append(param["name"].get<std::string>()).append("}");
+      path.replace(path.find(placeholder), placeholder.size(), param.at("example").get<std::string>());
+    }
+    auto r = route.method == "GET"
+                 ? client->Get(path.c_str())
+                 : post(path, op.at("requestBody").at("content").at(kJson).at("example"));
+    ASSERT_TRUE(r) << path;
+    ASSERT_EQ(r->status, 200) << route.method << " " << path << ": " << r->body;
+    EXPECT_EQ(r->get_header_value("Content-Type"), kJson);
+    const json& schema = resolve(op["responses"]["200"]["content"][kJson]["schema"]);
+    const json body = json::parse(r->body);
+    for (const auto& field : schema.value("required", json::array()))
+      EXPECT_TRUE(body.contains(field.get<std::string>())) << path << " lacks the documented field " << field;
+    if (schema.contains("properties")) {
+      for (const auto& [key, value] : body.items())
+        EXPECT_TRUE(schema["properties"].contains(key)) << path << " answers the undocumented field " << key;
+    }
+  }
+}
+
+TEST_F(ServerTest, WebPagePlaceholderWhenAssetsAreNotBuilt) {
+  auto r = client->Get("/");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  EXPECT_EQ(r->get_header_value("Content-Type"), "text/html; charset=utf-8");
+  EXPECT_NE(r->body.find("web assets were not built"), std::string::npos);
+}
+
+TEST(ServerWeb, ServesTheBuiltWebAssets) {
+  TempDir dir;
+  fs::create_directories(dir.file("web"));
+  std::ofstream(dir.file("web/index.html")) << "<html>the page</html>";
+  std::ofstream(dir.file("web/app.js")) << "console.log(1);";
+  Options o;
+  o.port = 0;
+  o.db_path = dir.file("cache.db");
+  o.web_dir = dir.file("web");
+  o.log = [](const std::string&) {};
+  Server server(o);
+  server.start();
+  httplib::Client c("127.0.0.1", server.port());
+  auto page = c.Get("/");
+  ASSERT_TRUE(page);
+  EXPECT_EQ(page->status, 200);
+  EXPECT_EQ(page->body, "<html>the page</html>");
+  EXPECT_EQ(page->get_header_value("Content-Type"), "text/html");
+  auto js = c.Get("/app.js");
+  ASSERT_TRUE(js);
+  EXPECT_EQ(js->status, 200);
+  EXPECT_EQ(js->body, "console.log(1);");
+  auto outside = c.Get("/../cache.db");
+  ASSERT_TRUE(outside);
+  EXPECT_EQ(outside->status, 404);
+  EXPECT_EQ(c.Get("/api/v1/health")->status, 200);  // the API is not shadowed
+}
+
+TEST_F(ServerTest, OneLogLinePerRequest) {
+  ASSERT_TRUE(client->Get("/api/v1/health"));
+  ASSERT_TRUE(post("/api/v1/band", json{{"bicycle", {{"preset", "benchmark"}}}}));
+  ASSERT_TRUE(client->Get("/nowhere"));
+  ASSERT_TRUE(eventually([&] {
+    std::lock_guard lock(log_mutex);
+    return log_lines.size() >= 3;
+  }));
+  std::lock_guard lock(log_mutex);
+  ASSERT_EQ(log_lines.size(), 3u);
+  // Lines are written once each response is sent: find them by path, not by order.
+  std::map<std::string, json> by_path;
+  for (const auto& line : log_lines) {
+    const json j = json::parse(line);
+    by_path[j.at("path")] = j;
+  }
+  const json& health = by_path["/api/v1/health"];
+  EXPECT_EQ(health.at("method"), "GET");
+  EXPECT_EQ(health.at("status"), 200);
+  EXPECT_TRUE(health.at("duration_ms").is_number());
+  EXPECT_TRUE(health.at("time").is_string());
+  const json& band = by_path["/api/v1/band"];
+  EXPECT_EQ(band.at("method"), "POST");
+  EXPECT_EQ(band.at("status"), 200);
+  EXPECT_EQ(band.at("cache"), "miss");
+  EXPECT_TRUE(band.at("duration_ms").is_number());
+  EXPECT_EQ(by_path["/nowhere"].at("status"), 404);
+}
+
+// ---- Errors ----
+
+TEST_F(ServerTest, MalformedJsonIs400) {
+  auto p = expect_problem(post("/api/v1/band", std::string(R"({"bicycle": {"preset": "benchmark"})")), 400, "malformed-json");
+  EXPECT_NE(p.at("detail").get<std::string>().find("not valid JSON"), std::string::npos);
+  expect_problem(post("/api/v1/eigenvalues", std::string("")), 400, "malformed-json");
+  expect_problem(post("/api/v1/eigenvalues", std::string("{'bicycle': 1}")), 400, "malformed-json");
+  expect_problem(post("/api/v1/eigenvalues", std::string("{\"speed\": 5} trailing")), 400, "malformed-json");
+  // Nesting is bounded (no deep recursion on hostile input).
+  const std::string deep = std::string(10000, '[') + std::string(10000, ']');
+  auto d = expect_problem(post("/api/v1/band", deep), 400, "malformed-json");
+  EXPECT_NE(d.at("detail").get<std::string>().find("nested deeper than 32"), std::string::npos);
+}
+
+TEST_F(ServerTest, WrongTypesNameTheField) {
+  expect_invalid(post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", "benchmark"}}}, {"speed", "5"}}), {"speed"});
+  expect_invalid(post("/api/v1/eigenvalues", json{{"bicycle", "benchmark"}, {"speed", 5}}), {"bicycle"});
+  expect_invalid(post("/api/v1/band", json{{"bicycle", {{"preset", 7}}}}), {"bicycle.preset"});
+  expect_invalid(post("/api/v1/band", json{{"bicycle", {{"preset", "benchmark"}}}, {"model", 1}}), {"model"});
+  expect_invalid(post("/api/v1/band", json{{"bicycle", {{"preset", "benchmark"}}}, {"model", "exact"}}), {"model"});
+  expect_invalid(post("/api/v1/band", json{{"bicycle", {{"preset", "benchmark"}, {"overrides", {{"c", true}}}}}}),
+                 {"bicycle.overrides.c"});
+  expect_invalid(post("/api/v1/band", json::array({1, 2})), {"body"});
+  auto p = expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", "fast"}}), {"speeds"});
+  EXPECT_EQ(p["errors"][0]["value"], "\"fast\"");
+}
+
+TEST_F(ServerTest, UnknownAndMissingFieldsAreNamed) {
+  auto p = expect_invalid(post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", "benchmark"}}}, {"speed", 5}, {"sped", 5}}),
+                          {"sped"});
+  EXPECT_NE(p["errors"][0]["message"].get<std::string>().find("unknown field"), std::string::npos);
+  expect_invalid(post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", "benchmark"}}}}), {"speed"});
+  expect_invalid(post("/api/v1/band", json::object()), {"bicycle"});
+  expect_invalid(post("/api/v1/band", json{{"bicycle", {{"preset", "benchmark"}, {"overrides", {{"wheelbase", 1}}}}}}),
+                 {"bicycle.overrides.wheelbase"});
+  expect_invalid(post("/api/v1/band", json{{"bicycle", {{"preset", "no-such-bike"}}}}), {"bicycle.preset"});
+  expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", {{"from", 0}, {"to", 1}}}}),
+                 {"speeds.step"});
+  // Several broken fields are reported together.
+  expect_invalid(post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", "benchmark"}, {"overrides", {{"mB", -1}}}}},
+                                                  {"speed", "x"},
+                                                  {"extra", 1}}),
+                 {"extra", "bicycle.overrides.mB", "speed"});
+}
+
+TEST_F(ServerTest, NonFiniteNumbersAreRefusedOnTheirField) {
+  auto overflow = expect_invalid(post("/api/v1/eigenvalues", std::string(R"({"bicycle": {"preset": "benchmark"}, "speed": 1e400})")),
+                                 {"speed"});
+  EXPECT_EQ(overflow["errors"][0]["value"], "1e400");
+  auto nan = expect_invalid(post("/api/v1/eigenvalues", std::string(R"({"bicycle": {"preset": "benchmark"}, "speed": NaN})")),
+                            {"speed"});
+  EXPECT_EQ(nan["errors"][0]["value"], "NaN");
+  auto inf = expect_invalid(
+      post("/api/v1/band", std::string(R"({"bicycle": {"preset": "benchmark", "overrides": {"c": -Infinity}}})")),
+      {"bicycle.overrides.c"});
+  EXPECT_EQ(inf["errors"][0]["value"], "-Infinity");
+  expect_invalid(post("/api/v1/sweep", std::string(R"({"bicycle": {"preset": "benchmark"}, "speeds": [1, 2, -1e999]})")),
+                 {"speeds[2]"});
+}
+
+TEST_F(ServerTest, UnrealisableBicyclesAreRefusedWithTheRule) {
+  auto p = expect_invalid(post("/api/v1/band", json{{"bicycle", {{"preset", "benchmark"}, {"overrides", {{"mB", 0}}}}}}),
+                          {"bicycle.overrides.mB"});
+  EXPECT_EQ(p["errors"][0]["value"], "0");
+  EXPECT_EQ(p["errors"][0]["message"], "must be > 0");
+  json params = params_to_json(find_preset("benchmark")->params);
+  params["zB"] = 0.5;  // mass centre below the ground
+  params.erase("IFyy");
+  expect_invalid(post("/api/v1/matrices", json{{"bicycle", {{"parameters", params}}}}),
+                 {"bicycle.parameters.IFyy"});
+  params["IFyy"] = 0.28;
+  expect_invalid(post("/api/v1/matrices", json{{"bicycle", {{"parameters", params}}}}), {"bicycle.parameters.zB"});
+  // A rule broken by the combination of an override and the preset's own numbers.
+  auto triangle = expect_invalid(
+      post("/api/v1/band", json{{"bicycle", {{"preset", "benchmark"}, {"overrides", {{"IBxx", 100.0}}}}}}),
+      {"bicycle.overrides.IBxx"});
+  EXPECT_NE(triangle["errors"][0]["message"].get<std::string>().find("triangle"), std::string::npos) << triangle.dump();
+}
+
+TEST_F(ServerTest, OutOfRangeSpeedsAreRefused) {
+  auto p = expect_invalid(post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", "benchmark"}}}, {"speed", -0.5}}), {"speed"});
+  EXPECT_EQ(p["errors"][0]["value"], "-0.5");
+  expect_invalid(post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", "benchmark"}}}, {"speed", kMaxSpeed * 1.5}}), {"speed"});
+  expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", {{"from", 0}, {"to", 101}, {"step", 1}}}}),
+                 {"speeds.to"});
+  expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", {{"from", 5}, {"to", 1}, {"step", 1}}}}),
+                 {"speeds.to"});
+  expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", {{"from", 0}, {"to", 1}, {"step", 0}}}}),
+                 {"speeds.step"});
+}
+
+TEST_F(ServerTest, OversizedSweepsAreRefusedBeforeAnyWork) {
+  auto p = expect_invalid(
+      post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", {{"from", 0}, {"to", 100}, {"step", 1e-12}}}}),
+      {"speeds.step"});
+  EXPECT_NE(p["errors"][0]["message"].get<std::string>().find("at most 5000"), std::string::npos);
+  expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}},
+                                            {"speeds", std::vector<double>(kMaxSweepSpeeds + 1, 1.0)}}),
+                 {"speeds"});
+  expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", json::array()}}), {"speeds"});
+  // The largest sweep allowed goes through.
+  auto ok = post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}},
+                                       {"speeds", {{"from", 0}, {"to", 99.98}, {"step", 0.02}}}});
+  ASSERT_TRUE(ok);
+  EXPECT_EQ(ok->status, 200);
+  EXPECT_EQ(json::parse(ok->body).at("speeds").size(), kMaxSweepSpeeds);
+}
+
+TEST_F(ServerTest, OversizedBodiesAre413) {
+  const std::string big = R"({"bicycle": {"preset": "benchmark"}, "pad": ")" + std::string(kMaxBodyBytes, 'x') + "\"}";
+  auto p = expect_problem(post("/api/v1/band", big), 413, "payload-too-large");
+  EXPECT_NE(p.at("detail").get<std::string>().find(std::to_string(kMaxBodyBytes)), std::string::npos);
+  // Sent in chunks (no Content-Length), the limit holds too.
+  std::string chunked = "POST /api/v1/band HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
+                        "Transfer-Encoding: chunked\r\nConnection: close\r\n\r\n";
+  const std::string piece(60000, ' ');
+  for (int i = 0; i < 6; ++i) chunked += "ea60\r\n" + piece + "\r\n";
+  chunked += "0\r\n\r\n";
+  const std::string raw = raw_request(server->port(), chunked);
+  EXPECT_EQ(raw_status(raw), 413) << raw.substr(0, 300);
+  EXPECT_EQ(json::parse(raw_body(raw)).at("type"), "/problems/payload-too-large");
+  EXPECT_EQ(client->Get("/api/v1/health")->status, 200);
+}
+
+TEST_F(ServerTest, ChunkedBodiesWithinTheLimitWork) {
+  const std::string body = json{{"bicycle", {{"preset", "benchmark"}}}}.dump();
+  char size[16];
+  std::snprintf(size, sizeof size, "%zx", body.size());
+  const std::string raw = raw_request(server->port(), "POST /api/v1/matrices HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+                                                      "Content-Type: application/json\r\nTransfer-Encoding: chunked\r\n"
+                                                      "Connection: close\r\n\r\n" +
+                                                          std::string(size) + "\r\n" + body + "\r\n0\r\n\r\n");
+  EXPECT_EQ(raw_status(raw), 200) << raw.substr(0, 300);
+  EXPECT_EQ(raw_body(raw), fresh("matrices", "benchmark"));
+}
+
+TEST_F(ServerTest, NonJsonContentTypeIs415) {
+  auto r = client->Post("/api/v1/band", R"({"bicycle": {"preset": "benchmark"}})", "text/plain");
+  auto p = expect_problem(r, 415, "unsupported-media-type");
+  EXPECT_NE(p.at("detail").get<std::string>().find("text/plain"), std::string::npos);
+  auto charset = client->Post("/api/v1/band", R"({"bicycle": {"preset": "benchmark"}})", "application/json; charset=utf-8");
+  ASSERT_TRUE(charset);
+  EXPECT_EQ(charset->status, 200);
+}
+
+TEST_F(ServerTest, UnknownRoutesAre404) {
+  for (const char* path : {"/api/v1/nothing", "/api/v2/health", "/api/v1/health/", "/api/v1/bicycles/benchmark/extra"}) {
+    auto p = expect_problem(client->Get(path), 404, "not-found");
+    EXPECT_EQ(p.at("instance"), path);
+  }
+  expect_problem(post("/api/v1/nothing", json{{"bicycle", {{"preset", "benchmark"}}}}), 404, "not-found");
+}
+
+TEST_F(ServerTest, WrongMethodsAre405WithAllow) {
+  auto get_band = client->Get("/api/v1/band");
+  auto p = expect_problem(get_band, 405, "method-not-allowed");
+  EXPECT_EQ(get_band->get_header_value("Allow"), "POST, OPTIONS");
+  auto post_health = post("/api/v1/health", json::object());
+  expect_problem(post_health, 405, "method-not-allowed");
+  EXPECT_EQ(post_health->get_header_value("Allow"), "GET, HEAD, OPTIONS");
+  expect_problem(client->Put("/api/v1/bicycles/benchmark", "{}", kJson), 405, "method-not-allowed");
+  expect_problem(client->Delete("/api/v1/sweep"), 405, "method-not-allowed");
+  expect_problem(client->Patch("/api/v1/eigenvalues", "{}", kJson), 405, "method-not-allowed");
+  auto options = client->Options("/api/v1/band");
+  ASSERT_TRUE(options);
+  EXPECT_EQ(options->status, 204);
+  EXPECT_EQ(options->get_header_value("Allow"), "POST, OPTIONS");
+  auto head = client->Head("/api/v1/health");
+  ASSERT_TRUE(head);
+  EXPECT_EQ(head->status, 200);
+}
+
+TEST_F(ServerTest, GarbageOnTheWireGetsAProblemAndTheServerKeepsServing) {
+  for (const std::string& bytes : {std::string("TRACE /api/v1/health HTTP/1.1\r\nHost: x\r\n\r\n"),
+                                  std::string("NONSENSE\r\n\r\n"),
+                                  std::string("GET /" + std::string(20000, 'a') + " HTTP/1.1\r\nHost: x\r\n\r\n"),
+                                  std::string("\x16\x03\x01\x02\x00\x01\x00\x01\xfc\x03\x03\r\n\r\n", 15)}) {
+    const std::string raw = raw_request(server->port(), bytes);
+    if (!raw.empty()) {
+      EXPECT_GE(raw_status(raw), 400) << raw.substr(0, 200);
+      EXPECT_LT(raw_status(raw), 500) << raw.substr(0, 200);
+      EXPECT_NE(raw.find("application/problem+json"), std::string::npos) << raw.substr(0, 300);
+    }
+  }
+  EXPECT_EQ(client->Get("/api/v1/health")->status, 200);
+}
+
+TEST_F(ServerTest, ConcurrentClientsGetTheirOwnAnswers) {
+  constexpr int kThreads = 4, kEach = 15;
+  std::atomic<int> wrong{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t)
+    threads.emplace_back([&, t] {
+      httplib::Client c("127.0.0.1", server->port());
+      c.set_keep_alive(true);
+      for (int i = 0; i < kEach; ++i) {
+        const double trail = 0.02 + 0.01 * t + 0.0005 * (i % 5);  // repeats: hits and misses mixed
+        auto r = c.Post("/api/v1/band", json{{"bicycle", benchmark_design(trail)}}.dump(), kJson);
+        Params p = find_preset("benchmark")->params;
+        p.c = trail;
+        const Band band = stability_band(canonical_matrices(p));
+        const Sensitivities s = band_sensitivities(p, band);
+        json expected = to_json(band, &s);
+        expected["model"] = "closed-form";
+  expected["parametrisation"] = "benchmark";
+        if (!r || r->status != 200 || r->body != expected.dump()) ++wrong;
+      }
+    });
+  for (auto& th : threads) th.join();
+  EXPECT_EQ(wrong, 0);
+}
+
+// ---- The real executable: kill -9 and graceful shutdown ----
+
+struct Child {
+  pid_t pid = -1;
+  int port = 0;
+};
+
+// Starts `bikestab serve` on a free port with its log in `log_path`; waits for its "listening" line.
+Child spawn_serve(const std::string& db, const std::string& log_path) {
+  Child c;
+  c.pid = fork();
+  if (c.pid == 0) {
+    // Only async-signal-safe calls between fork and exec.
+    const int log = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (log < 0 || ::dup2(log, 2) < 0) _exit(127);
+    execl(BIKESTAB_BINARY, BIKESTAB_BINARY, "serve", "--host", "127.0.0.1", "--port", "0", "--db", db.c_str(),
+          "--threads", "8", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  eventually([&] {
+    std::ifstream in(log_path);
+    std::string line;
+    while (std::getline(in, line)) {
+      const std::string port = digits_after(line, "\"url\":\"http://127.0.0.1:");
+      if (!port.empty()) {
+        c.port = std::stoi(port);
+        return true;
+      }
+    }
+    return false;
+  });
+  return c;
+}
+
+std::int64_t rows(const std::string& db) {
+  store::Database d(db);
+  auto st = d.prepare("SELECT count(*) FROM results");
+  return st.step() ? st.integer(0) : -1;
+}
+
+TEST(ServeProcess, DatabaseSurvivesKillMinus9) {
+  TempDir dir;
+  const std::string db = dir.file("k.db");
+  Child c = spawn_serve(db, dir.file("serve.log"));
+  ASSERT_GT(c.port, 0) << "bikestab serve did not start";
+  httplib::Client client("127.0.0.1", c.port);
+  constexpr int kFirst = 20;
+  for (int i = 0; i < kFirst; ++i) {
+    auto r = client.Post("/api/v1/band", json{{"bicycle", benchmark_design(0.05 + 0.001 * i)}}.dump(), kJson);
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 200);
+  }
+  ASSERT_TRUE(eventually([&] { return rows(db) == kFirst; })) << "results were not committed";
+
+  // Kill it while writes are going on.
+  std::atomic<bool> stop{false};
+  std::thread writer([&] {
+    httplib::Client w("127.0.0.1", c.port);
+    for (int i = 0; !stop; ++i) w.Post("/api/v1/band", json{{"bicycle", benchmark_design(0.2 + 1e-6 * i)}}.dump(), kJson);
+  });
+  eventually([&] { return rows(db) > kFirst + 20; });
+  ASSERT_EQ(kill(c.pid, SIGKILL), 0);
+  int status = 0;
+  waitpid(c.pid, &status, 0);
+  stop = true;
+  writer.join();
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+
+  {
+    store::Database d(db);
+    EXPECT_EQ(d.integrity_check(), "ok");
+    EXPECT_EQ(d.schema_version(), store::latest_schema_version());
+    auto st = d.prepare("SELECT hash, canonical, result FROM results");
+    std::int64_t n = 0;
+    while (st.step()) {
+      ++n;
+      EXPECT_EQ(st.text(0), store::sha256_hex(st.text(1)));
+      EXPECT_TRUE(json::accept(st.text(2)));
+    }
+    EXPECT_GE(n, kFirst + 20);
+  }
+  // A new server on the same file serves the committed results.
+  Options o;
+  o.port = 0;
+  o.db_path = db;
+  o.log = [](const std::string&) {};
+  Server s(o);
+  s.start();
+  httplib::Client again("127.0.0.1", s.port());
+  auto r = again.Post("/api/v1/band", json{{"bicycle", benchmark_design(0.05)}}.dump(), kJson);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  EXPECT_EQ(r->get_header_value("X-Bikestab-Cache"), "hit");
+}
+
+TEST(ServeProcess, SigtermShutsDownGracefullyAndCommitsPendingResults) {
+  TempDir dir;
+  const std::string db = dir.file("t.db");
+  Child c = spawn_serve(db, dir.file("serve.log"));
+  ASSERT_GT(c.port, 0) << "bikestab serve did not start";
+  httplib::Client client("127.0.0.1", c.port);
+  auto r = client.Post("/api/v1/band", json{{"bicycle", benchmark_design(0.09)}}.dump(), kJson);
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200);
+  ASSERT_EQ(kill(c.pid, SIGTERM), 0);
+  int status = 0;
+  waitpid(c.pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_EQ(rows(db), 1);
+  std::ifstream in(dir.file("serve.log"));
+  std::stringstream log;
+  log << in.rdbuf();
+  EXPECT_NE(log.str().find(R"("event":"stopping","signal":"SIGTERM")"), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find(R"("event":"stopped")"), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find(R"("path":"/api/v1/band")"), std::string::npos) << log.str();
+}
+
+}  // namespace
+}  // namespace bikestab::server

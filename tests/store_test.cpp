@@ -1,0 +1,268 @@
+// The store: SHA-256 against published vectors, the SQLite adapter (WAL, migrations), the
+// canonical cache keys and the result cache, on real database files in a temporary directory.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <thread>
+
+#include "core/presets.h"
+#include "store/database.h"
+#include "store/result_cache.h"
+#include "store/schema.h"
+#include "store/sha256.h"
+#include "tests/temp_dir.h"
+
+namespace bikestab::store {
+namespace {
+
+
+using test::TempDir;
+
+Bike benchmark() {
+  const Preset* p = find_preset("benchmark");
+  Bike b;
+  b.name = p->name;
+  b.params = p->params;
+  return b;
+}
+
+std::int64_t count_rows(Database& db, const std::string& table) {
+  auto st = db.prepare("SELECT count(*) FROM " + table);
+  EXPECT_TRUE(st.step());
+  return st.integer(0);
+}
+
+// ---- SHA-256 ----
+
+TEST(Sha256, PublishedVectors) {
+  // FIPS 180-2, appendix B, and the NIST examples for the empty message.
+  EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(sha256_hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  EXPECT_EQ(sha256_hex("abcdefghbcdefghicdefghijdefghijkefghijklfghijklmghijklmnhijklmnoijklmnopjklmnopqklmnopqrlmnopqrs"
+                       "mnopqrstnopqrstu"),
+            "cf5b16a778af8380036ce59e7b0492370b249b11e8f07a51afac45037afee9d1");
+  EXPECT_EQ(sha256_hex(std::string(1000000, 'a')), "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+}
+
+TEST(Sha256, PaddingBoundaries) {
+  // Lengths around the 55/56 and 64-byte block boundaries; bytes i*7 mod 256. Reference digests
+  // from Python's hashlib (an independent implementation).
+  const std::pair<int, const char*> cases[] = {
+      {55, "576a1bf8d4478657e6dc4af9398544765c2a92cde28478b019235cfed315fc09"},
+      {56, "9b20501dfd1d99161c257950f3444f3e49230c351c5c8e0943ef369f85f5205d"},
+      {63, "30b345906b493f06f69444b6521113511c242f30e29840462950035043682f1e"},
+      {64, "d8bc63b4fc1156e5e7d95a418b9bf54cd3174bedbc2db40f74895349b229b3c0"},
+      {65, "1ee23b0fbcaecc1aff4a9e8f1645f35ab2c8e13609cd73b68df8b5e3f63ce073"},
+      {119, "7a6589821178918ca8d9edaba5abfc1e9b2669564f4469b66885379c1530b2c8"},
+      {120, "655250427d56b1b0eeb8497d21428704273458a01772d6881b65c0abac0f8a98"},
+  };
+  for (const auto& [n, hex] : cases) {
+    std::string data;
+    for (int i = 0; i < n; ++i) data += static_cast<char>((i * 7) % 256);
+    EXPECT_EQ(sha256_hex(data), hex) << "length " << n;
+  }
+}
+
+// ---- Database ----
+
+TEST(Database, OpensInWalModeAtTheLatestSchema) {
+  TempDir dir;
+  Database db(dir.file("a.db"));
+  EXPECT_EQ(db.journal_mode(), "wal");
+  EXPECT_EQ(db.schema_version(), latest_schema_version());
+  EXPECT_EQ(latest_schema_version(), static_cast<int>(migrations().size()));
+  EXPECT_EQ(db.integrity_check(), "ok");
+  EXPECT_EQ(count_rows(db, "results"), 0);
+}
+
+TEST(Database, MigrationsAreConsecutiveAndRunOnce) {
+  int expected = 1;
+  for (const Migration& m : migrations()) EXPECT_EQ(m.version, expected++);
+  TempDir dir;
+  { Database db(dir.file("a.db")); }
+  Database again(dir.file("a.db"));  // reopening applies nothing twice
+  EXPECT_EQ(count_rows(again, "schema_version"), latest_schema_version());
+  EXPECT_EQ(again.schema_version(), latest_schema_version());
+}
+
+TEST(Database, MigratesAnOlderFileOnOpen) {
+  TempDir dir;
+  {
+    // A file at version 0: only the version table exists, empty.
+    Database db(dir.file("a.db"));
+    std::vector<std::string> tables;
+    auto st = db.prepare("SELECT name FROM sqlite_master WHERE type = 'table' AND name <> 'schema_version'");
+    while (st.step()) tables.push_back(st.text(0));
+    db.exec("PRAGMA foreign_keys = OFF");
+    for (const auto& t : tables) db.exec("DROP TABLE " + t);
+    db.exec("DELETE FROM schema_version");
+  }
+  Database db(dir.file("a.db"));
+  EXPECT_EQ(db.schema_version(), latest_schema_version());
+  EXPECT_EQ(count_rows(db, "results"), 0);
+}
+
+TEST(Database, RefusesASchemaNewerThanThisBuild) {
+  TempDir dir;
+  {
+    Database db(dir.file("a.db"));
+    db.prepare("INSERT INTO schema_version(version) VALUES (?)").bind(1, std::int64_t{latest_schema_version() + 1}).step();
+  }
+  try {
+    Database db(dir.file("a.db"));
+    FAIL() << "opened a database of a newer schema";
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("newer than this build"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Database, RefusesAFileThatIsNotADatabase) {
+  TempDir dir;
+  {
+    std::FILE* f = std::fopen(dir.file("junk.db").c_str(), "wb");
+    const std::string junk(4096, 'x');
+    std::fwrite(junk.data(), 1, junk.size(), f);
+    std::fclose(f);
+  }
+  EXPECT_THROW(Database(dir.file("junk.db")), StoreError);
+}
+
+TEST(Database, ReportsAnUnopenablePath) {
+  TempDir dir;
+  EXPECT_THROW(Database(dir.file("no-such-dir/a.db")), StoreError);
+}
+
+// ---- Cache keys ----
+
+TEST(ResultKey, NamesEverythingTheResultDependsOn) {
+  const Bike b = benchmark();
+  const CacheKey k = result_key("band", b, Model::closed_form);
+  EXPECT_EQ(k.hash, sha256_hex(k.canonical));
+  EXPECT_EQ(k.hash.size(), 64u);
+  EXPECT_NE(k.canonical.find("engine " + std::string(engine_version())), std::string::npos);
+  EXPECT_NE(k.canonical.find("\nkind band\n"), std::string::npos);
+  EXPECT_NE(k.canonical.find("\nmodel closed-form\n"), std::string::npos);
+  EXPECT_NE(k.canonical.find("\nlam 0.31415926535897931\n"), std::string::npos) << k.canonical;  // %.17g
+  EXPECT_EQ(result_key("band", b, Model::closed_form).canonical, k.canonical);  // deterministic
+
+  EXPECT_NE(result_key("matrices", b, Model::closed_form).hash, k.hash);
+  EXPECT_NE(result_key("band", b, Model::multibody).hash, k.hash);
+  const std::vector<double> speeds = {0, 1, 2};
+  EXPECT_NE(result_key("band", b, Model::closed_form, speeds).hash, k.hash);
+  EXPECT_NE(result_key("band", b, Model::closed_form, std::vector<double>{0, 1, 2.0000000000000004}).hash,
+            result_key("band", b, Model::closed_form, speeds).hash);
+}
+
+TEST(ResultKey, OneUlpInAnyParameterIsAnotherKey) {
+  const Bike b = benchmark();
+  const std::string base = result_key("band", b, Model::closed_form).hash;
+  for (std::size_t i = 0; i < Params::kCount; ++i) {
+    Bike c = b;
+    c.params[i] = std::nextafter(c.params[i], INFINITY);
+    EXPECT_NE(result_key("band", c, Model::closed_form).hash, base) << kParamNames[i];
+  }
+}
+
+TEST(ResultKey, SameNumbersSameKeyWhateverTheForm) {
+  const Bike from_preset = bike_from_json({{"preset", "benchmark"}, {"overrides", {{"c", 0.1}}}});
+  nlohmann::json params = params_to_json(find_preset("benchmark")->params);
+  params["c"] = 0.1;
+  const Bike explicit_params = bike_from_json({{"parameters", params}});
+  EXPECT_EQ(result_key("band", from_preset, Model::closed_form).canonical,
+            result_key("band", explicit_params, Model::closed_form).canonical);
+}
+
+TEST(ResultKey, NamesOfOtherParametrisationsCannotForgeLines) {
+  Bike s;
+  s.parametrisation = "sevilla";
+  s.values = {{"a\nkind band", 1.0}};
+  const CacheKey k = result_key("sweep", s, Model::multibody);
+  EXPECT_EQ(k.canonical.find("\nkind band\n1"), std::string::npos);
+  EXPECT_NE(k.canonical.find("a%0Akind%20band 1\n"), std::string::npos) << k.canonical;
+}
+
+// ---- Result cache ----
+
+TEST(ResultCache, StoresFindsAndPersists) {
+  TempDir dir;
+  const CacheKey k = result_key("band", benchmark(), Model::closed_form);
+  {
+    ResultCache cache(dir.file("c.db"));
+    EXPECT_FALSE(cache.find(k));
+    cache.put(k, R"({"x":1})");
+    EXPECT_EQ(cache.find(k).value_or(""), R"({"x":1})");  // visible before it is committed
+    cache.flush();
+    EXPECT_EQ(cache.committed_rows(), 1);
+    EXPECT_EQ(cache.find(k).value_or(""), R"({"x":1})");
+    const auto s = cache.stats();
+    EXPECT_EQ(s.hits, 2);
+    EXPECT_EQ(s.misses, 1);
+    EXPECT_EQ(s.committed, 1);
+    EXPECT_EQ(s.write_errors, 0);
+  }
+  ResultCache reopened(dir.file("c.db"));
+  EXPECT_EQ(reopened.find(k).value_or(""), R"({"x":1})");
+}
+
+// `value` stored under `k` and committed, by a cache that is closed again.
+void store_committed(const std::string& db, const CacheKey& k, const std::string& value) {
+  ResultCache cache(db);
+  cache.put(k, value);
+  cache.flush();
+}
+
+TEST(ResultCache, AHashCollisionIsAMissNotAWrongAnswer) {
+  TempDir dir;
+  const CacheKey k = result_key("band", benchmark(), Model::closed_form);
+  store_committed(dir.file("c.db"), k, "{}");
+  {
+    // Another text stored under the same hash, as a collision would.
+    Database db(dir.file("c.db"));
+    db.prepare("UPDATE results SET canonical = ? WHERE hash = ?").bind(1, k.canonical + "x").bind(2, k.hash).step();
+  }
+  ResultCache cache(dir.file("c.db"));
+  EXPECT_FALSE(cache.find(k));
+}
+
+TEST(ResultCache, DropsResultsOfOtherEngineVersionsOnOpen) {
+  TempDir dir;
+  store_committed(dir.file("c.db"), result_key("band", benchmark(), Model::closed_form), "{}");
+  {
+    Database db(dir.file("c.db"));
+    db.exec("UPDATE results SET engine = 'an older engine'");
+  }
+  ResultCache cache(dir.file("c.db"));
+  EXPECT_EQ(cache.committed_rows(), 0);
+}
+
+TEST(ResultCache, ManyThreadsWriteAndReadConsistently) {
+  TempDir dir;
+  ResultCache cache(dir.file("c.db"));
+  constexpr int kThreads = 4, kEach = 200;
+  std::atomic<int> wrong{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t)
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < kEach; ++i) {
+        Bike b = benchmark();
+        b.params.c = 0.01 * t + 1e-5 * i;
+        const CacheKey k = result_key("band", b, Model::closed_form);
+        const std::string value = std::to_string(t) + ":" + std::to_string(i);
+        cache.put(k, value);
+        if (cache.find(k).value_or("") != value) ++wrong;
+      }
+    });
+  for (auto& th : threads) th.join();
+  cache.flush();
+  EXPECT_EQ(wrong, 0);
+  EXPECT_EQ(cache.committed_rows(), kThreads * kEach);
+  EXPECT_EQ(cache.stats().write_errors, 0);
+  Database db(dir.file("c.db"));
+  EXPECT_EQ(db.integrity_check(), "ok");
+}
+
+}  // namespace
+}  // namespace bikestab::store
