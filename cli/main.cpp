@@ -13,8 +13,10 @@ void usage(std::ostream& out) {
   auto commands = registry();
   std::sort(commands.begin(), commands.end(), [](auto& a, auto& b) { return a.name < b.name; });
   for (const auto& c : commands) out << "  bikestab " << c.usage << "\n";
-  out << "\nBIKE is a preset name (see `bikestab presets`) or a JSON file holding the 26 benchmark\n"
-         "parameters, flat or as {\"parameters\": {...}}. Speeds in m/s. M is closed-form or multibody.\n";
+  out << "\nBIKE is a preset name (see `bikestab presets`) or a JSON file: the 26 benchmark parameters,\n"
+         "flat or as {\"parameters\": {...}}, or {\"parametrisation\": \"sevilla\", \"parameters\": {...}}.\n"
+         "Speeds in m/s. M is closed-form or multibody (default: closed-form for benchmark bicycles,\n"
+         "multibody for sevilla ones).\n";
 }
 
 int run(int argc, char** argv) {

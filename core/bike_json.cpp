@@ -3,6 +3,7 @@
 #include <cmath>
 #include <set>
 
+#include "core/multibody/sevilla.h"
 #include "core/presets.h"
 
 namespace bikestab {
@@ -119,6 +120,7 @@ Bike bike_from_json(const json& j) {
     fail("bicycle", show(j), "must hold \"preset\" or \"parameters\"");
   }
   if (bike.parametrisation == "benchmark") validate(bike.params);
+  else multibody::validate(multibody::sevilla_from_values(bike.values));
   return bike;
 }
 

@@ -161,3 +161,24 @@ TEST(Presets, AllMeasuredBicyclesAndTheBenchmarkAreShipped) {
 
 }  // namespace
 }  // namespace bikestab
+
+namespace bikestab {
+namespace {
+
+TEST(BikeJson, SevillaBicyclesAreValidatedWhenParsed) {
+  const Preset* p = find_preset("sevilla-thesis");
+  ASSERT_NE(p, nullptr);
+  nlohmann::json values = p->values;
+  values["m3"] = -85.0;
+  try {
+    bike_from_json({{"parametrisation", "sevilla"}, {"parameters", values}});
+    FAIL() << "no throw";
+  } catch (const ValidationError& e) {
+    ASSERT_FALSE(e.errors().empty());
+    EXPECT_EQ(e.errors()[0].field, "m3");
+  }
+  EXPECT_NO_THROW(bike_from_json({{"parametrisation", "sevilla"}, {"parameters", p->values}}));
+}
+
+}  // namespace
+}  // namespace bikestab
