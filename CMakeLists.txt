@@ -25,6 +25,7 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(NLopt REQUIRED)
 find_package(Threads REQUIRED)
 # Debian's cpp-httplib is a shared library: link it through pkg-config (it carries the
 # CPPHTTPLIB_*_SUPPORT defines the library was built with).
@@ -36,6 +37,7 @@ include(BikestabHelpers)
 
 add_subdirectory(core)
 add_subdirectory(store)
+add_subdirectory(studies)
 add_subdirectory(server)
 add_subdirectory(cli)
 

@@ -5,6 +5,7 @@ add_executable(bikestab
   engine_commands.cpp
   serve_command.cpp
   convert_command.cpp
+  study_commands.cpp
 )
 target_link_libraries(bikestab PRIVATE bikestab::core bikestab::server)
 bikestab_warnings(bikestab)

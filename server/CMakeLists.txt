@@ -21,3 +21,13 @@ target_include_directories(bikestab_server PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/g
 target_compile_definitions(bikestab_server PUBLIC BIKESTAB_DEFAULT_WEB_DIR="${CMAKE_BINARY_DIR}/web")
 target_link_libraries(bikestab_server PUBLIC bikestab::core bikestab::store PRIVATE PkgConfig::HTTPLIB Threads::Threads)
 bikestab_warnings(bikestab_server)
+# The studies: routes, worker pool and their OpenAPI paths (docs/STUDIES.md).
+add_custom_command(
+  OUTPUT ${gen}/openapi_studies_data.h
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/studies_openapi.json -DOUT=${gen}/openapi_studies_data.h
+          -DNAME=kStudiesOpenApiJson -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/studies_openapi.json ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
+  COMMENT "Embedding server/studies_openapi.json"
+  VERBATIM)
+target_sources(bikestab_server PRIVATE studies_routes.cpp study_workers.cpp ${gen}/openapi_studies_data.h)
+target_link_libraries(bikestab_server PUBLIC bikestab::studies)

@@ -8,6 +8,7 @@
 #include "server/openapi_data.h"
 #include "server/problem.h"
 #include "server/request_json.h"
+#include "server/studies_routes.h"
 
 namespace bikestab::server {
 
@@ -298,8 +299,18 @@ constexpr Route kRoutes[] = {
 
 }  // namespace
 
-std::span<const Route> api_routes() { return kRoutes; }
+std::span<const Route> api_routes() {
+  static const std::vector<Route> all = [] {
+    std::vector<Route> v(std::begin(kRoutes), std::end(kRoutes));
+    for (const Route& r : study_routes()) v.push_back(r);
+    return v;
+  }();
+  return all;
+}
 
-std::string_view openapi_document() { return kOpenApiJson; }
+std::string_view openapi_document() {
+  static const std::string doc = with_study_openapi(kOpenApiJson);
+  return doc;
+}
 
 }  // namespace bikestab::server

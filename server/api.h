@@ -18,6 +18,8 @@
 
 namespace bikestab::server {
 
+class StudyWorkers;  // server/study_workers.h
+
 // Limits of one request.
 inline constexpr std::size_t kMaxBodyBytes = 256 * 1024;  // request body
 inline constexpr std::size_t kMaxSweepSpeeds = 5000;      // speeds of one sweep
@@ -39,6 +41,7 @@ struct ApiReply {
 struct ApiContext {
   store::ResultCache& cache;
   std::function<void(const std::string&)> log;  // one JSON line, for events such as cache failures
+  StudyWorkers* studies = nullptr;               // the study routes' queue (server/studies_routes.h)
 };
 
 using RouteFn = ApiReply (*)(const ApiRequest&, ApiContext&);

@@ -98,7 +98,8 @@ struct Server::Impl {
       : options(std::move(o)),
         log(options.log ? options.log : to_stderr),
         cache(options.db_path),
-        ctx{cache, log} {
+        studies(options.db_path, cache, options.studies, log),
+        ctx{cache, log, &studies} {
     for (const Route& r : api_routes()) {
       auto it = std::find_if(paths.begin(), paths.end(), [&](const Path& p) { return p.path == r.path; });
       if (it == paths.end()) it = paths.insert(paths.end(), Path{r.path, nullptr, nullptr, nullptr, {}});
@@ -122,6 +123,7 @@ struct Server::Impl {
   std::vector<Path> paths;
   std::function<void(const std::string&)> log;
   store::ResultCache cache;
+  StudyWorkers studies;
   ApiContext ctx;
   httplib::Server http;
   int port = 0;

@@ -10,6 +10,8 @@
 #include <memory>
 #include <string>
 
+#include "server/study_workers.h"
+
 namespace bikestab::server {
 
 struct Options {
@@ -20,6 +22,7 @@ struct Options {
   std::string web_dir = BIKESTAB_DEFAULT_WEB_DIR;  // built web assets; a placeholder page if absent
   // Receives each log line (a JSON object, no newline); default: stderr.
   std::function<void(const std::string&)> log;
+  StudyWorkerOptions studies;  // the study workers (server/study_workers.h)
 };
 
 inline constexpr int kDefaultThreads = 16;

@@ -22,3 +22,5 @@ add_library(bikestab::store ALIAS bikestab_store)
 target_include_directories(bikestab_store PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(bikestab_store PUBLIC bikestab::core PRIVATE SQLite::SQLite3 Threads::Threads)
 bikestab_warnings(bikestab_store)
+# The studies' table and job transitions, and their fast cache keys (docs/STUDIES.md).
+target_sources(bikestab_store PRIVATE studies_store.cpp design_keys.cpp)

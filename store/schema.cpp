@@ -1,5 +1,7 @@
 #include "store/schema.h"
 
+#include "store/studies_store.h"
+
 namespace bikestab::store {
 
 namespace {
@@ -22,6 +24,7 @@ constexpr Migration kMigrations[] = {
       );
       CREATE INDEX results_by_engine ON results(engine);
     )sql"},
+    {2, kStudiesMigrationSql},
 };
 
 }  // namespace

@@ -7,3 +7,6 @@ add_dependencies(multibody_test bikestab)  # its CLI tests run the executable
 bikestab_add_test(store_test SOURCES store_test.cpp LIBS bikestab::store)
 bikestab_add_test(server_test SOURCES server_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
 add_dependencies(server_test bikestab)  # runs the CLI and `bikestab serve`
+bikestab_add_test(studies_test SOURCES studies_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
+add_dependencies(studies_test bikestab)  # runs `bikestab study` and `bikestab serve`
+target_compile_definitions(studies_test PRIVATE BIKESTAB_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples/studies")

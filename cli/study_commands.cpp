@@ -1,0 +1,294 @@
+// bikestab study run | list | show: studies (docs/STUDIES.md) from the command line, stored in
+// the same SQLite database as the server's (--db, default ./var/bikestab.db), so `study list`
+// shows the server's studies too and a repeated study is answered from the shared cache.
+//
+// `study run` runs in the foreground: a progress bar on stderr when it is a terminal, a plain
+// line per tenth of the evaluations otherwise; Ctrl-C cancels (the study keeps what it computed).
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "cli/command.h"
+#include "server/server.h"
+#include "studies/job.h"
+
+namespace bikestab::cli {
+namespace {
+
+using nlohmann::json;
+
+volatile std::sig_atomic_t g_interrupted = 0;
+extern "C" void on_sigint(int) {
+  g_interrupted = 1;
+}
+
+std::string db_path(const Args& a) {
+  return a.has("--db") ? a.get("--db") : server::Options{}.db_path;
+}
+
+json read_json_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw UsageError("cannot read '" + path + "'");
+  std::stringstream text;
+  text << in.rdbuf();
+  try {
+    return json::parse(text.str());
+  } catch (const json::parse_error& e) {
+    throw UsageError(path + ": not valid JSON: " + e.what());
+  }
+}
+
+std::string number(const json& x, const char* format = "%.4f") {
+  return x.is_number() ? fmt(format, x.get<double>()) : std::string("-");
+}
+
+std::string intervals_text(const json& intervals) {
+  if (intervals.empty()) return "never self-stable";
+  std::string out = "self-stable ";
+  for (std::size_t i = 0; i < intervals.size(); ++i) {
+    const json& iv = intervals[i];
+    if (i > 0) out += " and ";
+    out +=
+        iv[1].is_null() ? "above " + number(iv[0]) + " m/s" : "from " + number(iv[0]) + " to " + number(iv[1]) + " m/s";
+  }
+  return out;
+}
+
+std::string values_text(const json& values) {
+  std::string out;
+  for (const auto& [name, v] : values.items()) out += (out.empty() ? "" : ", ") + name + " = " + number(v, "%.6g");
+  return out;
+}
+
+// The result in words.
+void print_result(const json& status, const json& r, std::ostream& out) {
+  out << "study " << status.at("id") << " (" << r.at("kind").get<std::string>() << ") "
+      << status.at("status").get<std::string>() << ": " << r.at("stop").at("message").get<std::string>() << "\n";
+  const json& st = r.at("statistics");
+  out << "  " << r.at("evaluations")
+      << (r.at("kind") == "optimise" ? " evaluations and the base design: " : " evaluations: ") << st.at("cache_hits")
+      << " from the cache, " << st.at("cache_misses") << " computed, " << st.at("not_computed") << " not realisable\n";
+  if (r.at("kind") == "optimise") {
+    const json& obj = r.at("objective");
+    const json& range = obj.at("speed_range");
+    out << "  objective " << obj.at("name").get<std::string>() << " (" << obj.at("sense").get<std::string>() << ") on ["
+        << number(range[0], "%g") << ", " << number(range[1], "%g") << "] m/s, algorithm "
+        << r.at("algorithm").at("name").get<std::string>() << ", seed " << r.at("algorithm").at("seed") << "\n";
+    for (const char* which : {"base", "best"}) {
+      const json& d = r.at(which);
+      if (d.is_null()) continue;
+      out << "  " << which << ": ";
+      if (!d.at("realisable").get<bool>()) {
+        out << "not realisable\n";
+        continue;
+      }
+      out << d.at("band").at("description").get<std::string>() << "; " << obj.at("name").get<std::string>() << " "
+          << number(d.at("objective")) << " m/s" << (d.at("feasible").get<bool>() ? "" : " (violates the constraints)");
+      if (!d.at("evaluation").is_null()) out << " (evaluation " << d.at("evaluation") << ")";
+      out << "\n";
+    }
+    out << "  improvement: "
+        << (r.at("improvement").is_number() ? fmt("%+.4f", r["improvement"].get<double>()) + " m/s" : "-") << "\n";
+    if (!r.at("best").is_null()) {
+      // The variables, and the bounds they sit on: the limits a designer may want to move.
+      std::string text;
+      const json& bounds = r.at("spec").at("optimise").at("variables");
+      for (const auto& [name, v] : r["best"].at("variables").items()) {
+        text += (text.empty() ? "" : ", ") + name + " = " + number(v, "%.6g");
+        if (v == bounds.at(name).at("min")) text += " (min)";
+        if (v == bounds.at(name).at("max")) text += " (max)";
+      }
+      out << "  best design: " << text << "\n";
+    }
+  } else {
+    std::size_t unrealisable = 0, never = 0;
+    for (const json& p : r.at("points")) {
+      if (!p.at("realisable").get<bool>()) {
+        ++unrealisable;
+      } else if (p.at("stable_range").get<double>() == 0) {
+        ++never;
+      }
+    }
+    std::string axes;
+    for (const json& a : r.at("axes"))
+      axes += (axes.empty() ? "" : " x ") + a.at("parameter").get<std::string>() + " (" +
+              std::to_string(a.at("values").size()) + ")";
+    out << "  " << r.at("points").size() << " grid points over " << axes << ": " << unrealisable << " not realisable, "
+        << never << " without a self-stable speed in the speed range\n";
+    if (!r.at("best").is_null()) {
+      const json& b = r["best"];
+      out << "  longest stable range: " << number(b.at("stable_range")) << " m/s at " << values_text(b.at("values"))
+          << " (" << intervals_text(b.at("stable_intervals")) << ")\n";
+    }
+  }
+}
+
+// Progress on stderr: a redrawn bar on a terminal, a line per tenth otherwise.
+class ProgressView {
+ public:
+  ProgressView() : tty_(::isatty(2) != 0) {}
+  void update(const studies::Progress& p) {
+    if (tty_) {
+      const auto now = std::chrono::steady_clock::now();
+      if (p.done < p.total && now - last_ < std::chrono::milliseconds(100)) return;
+      last_ = now;
+      constexpr int kWidth = 30;
+      const int filled = p.total > 0 ? static_cast<int>(static_cast<long>(kWidth) * p.done / p.total) : kWidth;
+      std::fprintf(stderr, "\r[%s%s] %3d%% %d/%d evaluations, %lld from the cache%s", std::string(filled, '#').c_str(),
+                   std::string(kWidth - filled, '.').c_str(), p.total > 0 ? 100 * p.done / p.total : 100, p.done,
+                   p.total, static_cast<long long>(p.cache.hits), best_text(p).c_str());
+      drawn_ = true;
+    } else {
+      const int tenth = p.total > 0 ? 10 * p.done / p.total : 10;
+      if (tenth <= last_tenth_) return;
+      last_tenth_ = tenth;
+      std::fprintf(stderr, "progress %d/%d evaluations (%d%%), %lld from the cache%s\n", p.done, p.total, 10 * tenth,
+                   static_cast<long long>(p.cache.hits), best_text(p).c_str());
+    }
+  }
+  void finish() {
+    if (drawn_) std::fputc('\n', stderr);
+  }
+
+ private:
+  static std::string best_text(const studies::Progress& p) {
+    const json b = p.best();
+    if (b.is_object() && b.contains("objective") && b["objective"].is_number())
+      return ", best " + fmt("%.4f", b["objective"].get<double>());
+    if (b.is_object() && b.contains("stable_range"))
+      return ", best " + fmt("%.4f", b["stable_range"].get<double>()) + " m/s";
+    return "";
+  }
+  bool tty_;
+  bool drawn_ = false;
+  int last_tenth_ = 0;
+  std::chrono::steady_clock::time_point last_{};
+};
+
+int study_run(int argc, char** argv) {
+  const Args a(argc, argv, {"--db"}, {"--json"});
+  if (a.positional.size() != 2) throw UsageError("study run needs one SPEC.json");
+  const json doc = read_json_file(a.positional[1]);
+  const studies::StudySpec spec = studies::parse_study_spec(doc);  // ValidationError: exit 3
+  const std::string path = db_path(a);
+  if (const auto dir = std::filesystem::path(path).parent_path(); !dir.empty())
+    std::filesystem::create_directories(dir);
+  store::ResultCache cache(path);
+  store::StudiesStore db(path);
+  const std::int64_t id =
+      db.create(studies::kind_name(spec.kind), spec.name, studies::spec_to_json(spec).dump(), spec.total_evaluations());
+  std::fprintf(stderr, "study %lld: %s, %d evaluations at most, database %s\n", static_cast<long long>(id),
+               studies::kind_name(spec.kind).c_str(), spec.total_evaluations(), path.c_str());
+
+  ProgressView view;
+  studies::JobOptions o;
+  o.studies = &db;
+  o.cache = &cache;
+  o.cancelled = [] { return g_interrupted != 0; };
+  o.on_progress = [&](const studies::Progress& p) { view.update(p); };
+  std::signal(SIGINT, on_sigint);
+  const studies::JobReport report = studies::run_stored_study(id, o);
+  std::signal(SIGINT, SIG_DFL);
+  view.finish();
+  cache.flush();
+
+  const auto row = db.get(id);
+  const json status = studies::study_status_json(*row, false);
+  const auto result = db.result(id);
+  if (a.flag("--json")) {
+    std::cout << (result ? json::parse(*result) : status).dump(2) << "\n";
+  } else if (result) {
+    print_result(status, json::parse(*result), std::cout);
+  } else {
+    std::cout << "study " << id << " " << row->status << (row->error ? ": " + *row->error : "") << "\n";
+  }
+  if (report.outcome == studies::JobOutcome::failed) return 1;
+  return report.outcome == studies::JobOutcome::cancelled ? 130 : 0;
+}
+
+int study_list(int argc, char** argv) {
+  const Args a(argc, argv, {"--db"}, {"--json"});
+  if (a.positional.size() != 1) throw UsageError("study list takes no arguments");
+  store::StudiesStore db(db_path(a));
+  const auto rows = db.list(1000);
+  if (a.flag("--json")) {
+    json list = json::array();
+    for (const auto& r : rows) list.push_back(studies::study_status_json(r, false));
+    std::cout << list.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("%6s  %-8s  %-9s  %-17s  %-10s  %-24s  %s\n", "ID", "KIND", "STATUS", "PROGRESS", "BEST", "CREATED",
+              "NAME");
+  for (const auto& r : rows) {
+    std::string best = "-";
+    if (r.best) {
+      const json b = json::parse(*r.best);
+      if (b.contains("objective") && b["objective"].is_number()) best = fmt("%.4f", b["objective"].get<double>());
+      if (b.contains("stable_range")) best = fmt("%.4f", b["stable_range"].get<double>());
+    }
+    const std::string progress = std::to_string(r.done) + "/" + std::to_string(r.total);
+    std::printf("%6lld  %-8s  %-9s  %-17s  %-10s  %-24s  %s\n", static_cast<long long>(r.id), r.kind.c_str(),
+                r.status.c_str(), progress.c_str(), best.c_str(), r.created.c_str(), r.name.c_str());
+  }
+  return 0;
+}
+
+int study_show(int argc, char** argv) {
+  const Args a(argc, argv, {"--db"}, {"--json"});
+  if (a.positional.size() != 2) throw UsageError("study show needs a study ID");
+  const std::string& text = a.positional[1];
+  std::size_t used = 0;
+  long long id = 0;
+  try {
+    id = std::stoll(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || id < 1)
+    throw UsageError("study ID must be a positive integer, got '" + text + "'");
+  store::StudiesStore db(db_path(a));
+  const auto row = db.get(id);
+  if (!row) throw UsageError("no study " + text + " in " + db_path(a) + " (`bikestab study list` lists them)");
+  json status = studies::study_status_json(*row, true);
+  const auto result = db.result(id);
+  if (a.flag("--json")) {
+    if (result) status["result"] = json::parse(*result);
+    std::cout << status.dump(2) << "\n";
+    return 0;
+  }
+  if (result) {
+    print_result(status, json::parse(*result), std::cout);
+    return 0;
+  }
+  std::cout << "study " << id << " (" << row->kind << ") " << row->status << ": " << row->done << " of " << row->total
+            << " evaluations, " << row->cache_hits << " from the cache"
+            << (row->error ? "; error: " + *row->error : std::string()) << "\n";
+  if (row->best) std::cout << "  best so far: " << *row->best << "\n";
+  return 0;
+}
+
+int cmd_study(int argc, char** argv) {
+  const std::string sub = argc > 2 ? argv[2] : "";
+  if (sub == "run") return study_run(argc, argv);
+  if (sub == "list") return study_list(argc, argv);
+  if (sub == "show") return study_show(argc, argv);
+  throw UsageError(sub.empty() ? "study needs a subcommand: run, list or show"
+                               : "unknown study subcommand '" + sub + "' (run, list or show)");
+}
+
+}  // namespace
+
+BIKESTAB_COMMAND(study,
+                 "study run SPEC.json [--db ./var/bikestab.db] [--json]   (docs/STUDIES.md)\n"
+                 "  bikestab study list [--db FILE] [--json]\n"
+                 "  bikestab study show ID [--db FILE] [--json]",
+                 cmd_study);
+
+}  // namespace bikestab::cli

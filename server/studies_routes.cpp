@@ -1,0 +1,120 @@
+#include "server/studies_routes.h"
+
+#include <charconv>
+
+#include "server/openapi_studies_data.h"
+#include "server/problem.h"
+#include "server/request_json.h"
+#include "server/study_workers.h"
+#include "studies/job.h"
+
+namespace bikestab::server {
+
+namespace {
+
+using nlohmann::json;
+
+// How long DELETE waits for a running study to stop and store what it computed (cancellation
+// is polled before every evaluation, which takes microseconds to milliseconds).
+constexpr std::chrono::milliseconds kCancelWait{1000};
+constexpr std::int64_t kListLimit = 1000;
+
+StudyWorkers& workers(ApiContext& ctx) {
+  if (!ctx.studies) throw ProblemError(status_problem(503, "this server runs no study workers"));
+  return *ctx.studies;
+}
+
+std::int64_t study_id(const ApiRequest& rq) {
+  const std::string& text = rq.params.at(0);
+  std::int64_t id = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), id);
+  if (r.ec != std::errc() || r.ptr != text.data() + text.size() || id < 1)
+    throw ProblemError(status_problem(404, "no study with id '" + text + "' (ids are positive integers)"));
+  return id;
+}
+
+store::StudyRow row_or_404(StudyWorkers& w, std::int64_t id) {
+  auto row = w.store().get(id);
+  if (!row)
+    throw ProblemError(
+        status_problem(404, "no study with id " + std::to_string(id) + "; GET /api/v1/studies lists them"));
+  return *row;
+}
+
+ApiReply json_reply(int status, const json& body) {
+  return {status, body.dump(), "application/json", {}, {}};
+}
+
+ApiReply post_study(const ApiRequest& rq, ApiContext& ctx) {
+  StudyWorkers& w = workers(ctx);
+  const studies::StudySpec spec = studies::parse_study_spec(parse_request_json(rq.body, kMaxJsonDepth));
+  const std::int64_t id = w.submit(spec);
+  ApiReply reply = json_reply(202, studies::study_status_json(row_or_404(w, id), false));
+  reply.headers.emplace_back("Location", "/api/v1/studies/" + std::to_string(id));
+  return reply;
+}
+
+ApiReply get_studies(const ApiRequest&, ApiContext& ctx) {
+  json list = json::array();
+  for (const auto& row : workers(ctx).store().list(kListLimit)) list.push_back(studies::study_status_json(row, false));
+  return json_reply(200, list);
+}
+
+ApiReply get_study(const ApiRequest& rq, ApiContext& ctx) {
+  return json_reply(200, studies::study_status_json(row_or_404(workers(ctx), study_id(rq)), true));
+}
+
+ApiReply get_study_result(const ApiRequest& rq, ApiContext& ctx) {
+  StudyWorkers& w = workers(ctx);
+  const std::int64_t id = study_id(rq);
+  const store::StudyRow row = row_or_404(w, id);
+  if (auto result = w.store().result(id)) return {200, std::move(*result), "application/json", {}, {}};
+  std::string detail = "study " + std::to_string(id) + " is " + row.status;
+  if (row.status == "queued" || row.status == "running")
+    detail += " (" + std::to_string(row.done) + " of " + std::to_string(row.total) +
+              " evaluations); its result is stored when it ends";
+  else
+    detail += " and has no result" + (row.error ? ": " + *row.error : std::string());
+  throw ProblemError({409, "result-not-ready", "Result not ready", detail, {}});
+}
+
+ApiReply delete_study(const ApiRequest& rq, ApiContext& ctx) {
+  const std::int64_t id = study_id(rq);
+  const auto row = workers(ctx).cancel(id, kCancelWait);
+  if (!row)
+    throw ProblemError(
+        status_problem(404, "no study with id " + std::to_string(id) + "; GET /api/v1/studies lists them"));
+  if (row->status == "succeeded" || row->status == "failed")
+    throw ProblemError({409,
+                        "study-finished",
+                        "Study already ended",
+                        "study " + std::to_string(id) + " has already " + row->status + "; GET /api/v1/studies/" +
+                            std::to_string(id) + "/result has its result",
+                        {}});
+  return json_reply(row->status == "cancelled" ? 200 : 202, studies::study_status_json(*row, false));
+}
+
+constexpr Route kStudyRoutes[] = {
+    {"POST", "/api/v1/studies", post_study},
+    {"GET", "/api/v1/studies", get_studies},
+    {"GET", "/api/v1/studies/{id}", get_study},
+    {"DELETE", "/api/v1/studies/{id}", delete_study},
+    {"GET", "/api/v1/studies/{id}/result", get_study_result},
+};
+
+}  // namespace
+
+std::span<const Route> study_routes() {
+  return kStudyRoutes;
+}
+
+std::string with_study_openapi(std::string_view base) {
+  json doc = json::parse(base);
+  const json add = json::parse(kStudiesOpenApiJson);
+  for (const auto& [path, ops] : add.at("paths").items()) doc["paths"][path] = ops;
+  for (const auto& [name, schema] : add.at("components").at("schemas").items())
+    doc["components"]["schemas"][name] = schema;
+  return doc.dump(2);
+}
+
+}  // namespace bikestab::server

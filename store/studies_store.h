@@ -1,0 +1,91 @@
+// The studies table: one row per study (its spec, status, progress, best so far, result),
+// and the job state transitions, each one SQL statement so that a crash (kill -9) leaves every
+// row in a state it has been in:
+//
+//   queued --start--> running --finish--> succeeded | failed | cancelled
+//   queued | running --cancel--> cancelled        (a running study then stores what it computed)
+//   running --requeue--> queued                    (server start after a crash, graceful stop)
+//
+// Thread-safe: one connection, used under a mutex (writes are a handful per second per study;
+// the evaluations themselves go to the result cache, store/result_cache.h).
+#pragma once
+
+#include <cstdint>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "store/database.h"
+
+namespace bikestab::store {
+
+// Migration 2 of store/schema.cpp.
+inline constexpr std::string_view kStudiesMigrationSql = R"sql(
+  -- Studies: parameter sweeps and NLopt optimisations run as batch jobs (docs/STUDIES.md).
+  CREATE TABLE studies (
+    id         INTEGER PRIMARY KEY,
+    kind       TEXT NOT NULL CHECK (kind IN ('sweep', 'optimise')),
+    name       TEXT NOT NULL DEFAULT '',
+    spec       TEXT NOT NULL,            -- the normalised spec (studies/spec.h), replayed on resume
+    status     TEXT NOT NULL CHECK (status IN ('queued', 'running', 'succeeded', 'failed', 'cancelled')),
+    done       INTEGER NOT NULL DEFAULT 0,  -- evaluations made
+    total      INTEGER NOT NULL,            -- evaluations at most
+    best       TEXT,                        -- JSON: the best design so far
+    cache_hits INTEGER NOT NULL DEFAULT 0,
+    attempts   INTEGER NOT NULL DEFAULT 0,  -- times a worker started it (a resume adds one)
+    error      TEXT,
+    result     TEXT,                        -- JSON: the result document
+    created    TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now')),
+    started    TEXT,
+    finished   TEXT,
+    updated    TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
+  );
+  CREATE INDEX studies_by_status ON studies(status, id);
+)sql";
+
+struct StudyRow {
+  std::int64_t id = 0;
+  std::string kind, name, spec, status;
+  std::int64_t done = 0, total = 0, cache_hits = 0, attempts = 0;
+  std::optional<std::string> best, error;
+  std::string created;
+  std::optional<std::string> started, finished;
+  std::string updated;
+  bool has_result = false;
+};
+
+class StudiesStore {
+ public:
+  explicit StudiesStore(const std::string& path);  // opens (and migrates) the database
+
+  // A new queued study; returns its id. Committed when it returns.
+  std::int64_t create(std::string_view kind, std::string_view name, std::string_view spec, std::int64_t total);
+
+  std::optional<StudyRow> get(std::int64_t id);
+  std::vector<StudyRow> list(std::int64_t limit);  // newest first
+  std::optional<std::string> result(std::int64_t id);
+  std::int64_t count(std::string_view status);
+  std::vector<std::int64_t> ids_with_status(std::string_view status);  // oldest first
+
+  // queued -> running (attempts + 1); false when the study is not queued.
+  bool start(std::int64_t id);
+  // While running: evaluations made, best so far (JSON), cache hits.
+  void progress(std::int64_t id, std::int64_t done, std::string_view best, std::int64_t cache_hits);
+  // running -> `status` with the result (and error). A study cancelled meanwhile stays cancelled
+  // and keeps the result. False when the study was neither running nor cancelled.
+  bool finish(std::int64_t id, std::string_view status, std::int64_t done, std::string_view best,
+              std::int64_t cache_hits, std::string_view result, std::string_view error);
+  // queued | running -> cancelled; false when it had already ended.
+  bool cancel(std::int64_t id);
+  // running -> queued (a study interrupted by a crash or a stop); returns how many.
+  std::int64_t requeue_running();
+  bool requeue(std::int64_t id);
+
+ private:
+  std::mutex mutex_;
+  Database db_;
+};
+
+}  // namespace bikestab::store

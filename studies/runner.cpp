@@ -1,0 +1,281 @@
+#include "studies/runner.h"
+
+#include <stdexcept>
+
+#include "core/results_json.h"
+#include "core/sweep.h"
+#include "store/design_keys.h"
+
+namespace bikestab::studies {
+
+namespace {
+
+using nlohmann::json;
+
+json optional_json(const std::optional<double>& x) {
+  return x ? json(*x) : json(nullptr);
+}
+
+// Every evaluation of one study: check, then the cache, then the engine.
+class Evaluator {
+ public:
+  Evaluator(const StudySpec& spec, store::ResultCache& cache)
+      : spec_(spec),
+        cache_(cache),
+        keys_(kEvaluationKind, spec.base, spec.model, {spec.speed_range.from, spec.speed_range.to}) {}
+
+  Evaluation operator()(const Params& p) {
+    if (auto errors = check(p); !errors.empty()) {
+      ++counts.not_computed;
+      Evaluation e;
+      e.errors = std::move(errors);
+      return e;
+    }
+    const store::CacheKey key = keys_.key(p);
+    if (auto hit = cache_.find(key)) {
+      ++counts.hits;
+      return evaluation_from_text(*hit);
+    }
+    ++counts.misses;
+    Evaluation e = evaluate_checked_design(p, spec_.model, spec_.speed_range);
+    cache_.put(key, evaluation_to_text(e));
+    return e;
+  }
+
+  CacheCounts counts;
+
+ private:
+  const StudySpec& spec_;
+  store::ResultCache& cache_;
+  store::DesignKeys keys_;
+};
+
+bool is_cancelled(const StudyOptions& o) {
+  return o.cancelled && o.cancelled();
+}
+
+json variables_json(const StudySpec& spec, const Params& p) {
+  json out = json::object();
+  for (const auto& v : spec.optimise.variables) out[std::string(kParamNames[v.parameter])] = p[v.parameter];
+  return out;
+}
+
+json errors_json(const std::vector<FieldError>& errors) {
+  json out = json::array();
+  for (const auto& e : errors) out.push_back({{"field", e.field}, {"value", e.value}, {"message", e.message}});
+  return out;
+}
+
+// The full report of one design: its band (core's serialiser, with the sensitivities of the
+// band edges) and its eigenvalues over the speed range.
+json design_report(const StudySpec& spec, const DesignRecord& d, int speeds) {
+  json out = {{"evaluation", d.index >= 0 ? json(d.index) : json(nullptr)},
+              {"parameters", params_to_json(d.params)},
+              {"realisable", d.evaluation.realisable}};
+  if (spec.kind == Kind::optimise) {
+    out["variables"] = variables_json(spec, d.params);
+    out["objective"] = optional_json(d.score.objective);
+    out["feasible"] = d.score.feasible;
+    out["violation"] = d.score.violation;
+    out["merit"] = d.score.merit;
+  }
+  if (!d.evaluation.realisable) {
+    out["errors"] = errors_json(d.evaluation.errors);
+    return out;
+  }
+  out["stable_range"] = stable_length(d.evaluation.stable_intervals, spec.speed_range);
+  Bike bike;
+  bike.params = d.params;
+  const Canonical m = linearise(bike, spec.model);
+  const Band band = stability_band(m);
+  const Sensitivities sens = band_sensitivities(d.params, band);
+  out["band"] = to_json(band, &sens);
+  const SpeedRange& r = spec.speed_range;
+  out["eigenvalues"] = to_json(sweep(m, speed_range(r.from, r.to, (r.to - r.from) / (speeds - 1)), &band.structure));
+  return out;
+}
+
+json point_json(const StudySpec& spec, const SweepPoint& p) {
+  json out = evaluation_to_json(p.evaluation);
+  json values = json::object();
+  for (std::size_t a = 0; a < spec.sweep.axes.size(); ++a)
+    values[std::string(kParamNames[spec.sweep.axes[a].parameter])] = p.values[a];
+  out["values"] = values;
+  if (p.evaluation.realisable) out["stable_range"] = stable_length(p.evaluation.stable_intervals, spec.speed_range);
+  return out;
+}
+
+void run_optimise(const StudySpec& spec, const StudyOptions& options, Evaluator& evaluate, StudySummary& s) {
+  const OptimiseSpec& o = spec.optimise;
+  const SpeedRange& range = spec.speed_range;
+  DesignRecord base{spec.base.params, evaluate(spec.base.params), {}, -1};
+  base.score = score(base.evaluation, o, range);
+  s.base = std::move(base);
+
+  const MinimiseOptions mo = minimise_options(spec);
+  s.history_objective.reserve(static_cast<std::size_t>(o.max_evaluations));
+  s.history_best.reserve(static_cast<std::size_t>(o.max_evaluations));
+  s.history_merit.reserve(static_cast<std::size_t>(o.max_evaluations));
+
+  Params p = spec.base.params;
+  Progress progress;
+  progress.total = o.max_evaluations;
+  progress.best = [&] { return design_summary(spec, *s.best); };
+  auto merit = [&](std::span<const double> x) {
+    for (std::size_t i = 0; i < x.size(); ++i) p[o.variables[i].parameter] = x[i];
+    Evaluation e = evaluate(p);
+    const Score sc = score(e, o, range);
+    const int index = s.evaluations++;
+    s.history_objective.push_back(sc.objective);
+    s.history_merit.push_back(sc.merit);
+    if (!s.best || better(sc, s.best->score)) s.best = DesignRecord{p, std::move(e), sc, index};
+    s.history_best.push_back(s.best->score.feasible ? s.best->score.objective : std::nullopt);
+    if (options.on_progress) {
+      progress.done = s.evaluations;
+      progress.cache = evaluate.counts;
+      options.on_progress(progress);
+    }
+    return sc.merit;
+  };
+  const MinimiseSummary ms = minimise(mo, merit, [&] { return is_cancelled(options); });
+  s.reason = ms.reason;
+  s.message = ms.message;
+  s.nlopt_result = ms.nlopt_result;
+}
+
+void run_sweep(const StudySpec& spec, const StudyOptions& options, Evaluator& evaluate, StudySummary& s) {
+  const auto& axes = spec.sweep.axes;
+  const std::size_t n0 = axes[0].values.size(), n1 = axes.size() == 2 ? axes[1].values.size() : 1;
+  s.points.reserve(n0 * n1);
+  double best_length = -1;
+  Progress progress;
+  progress.total = static_cast<int>(n0 * n1);
+  progress.best = [&] { return s.best_point ? point_json(spec, s.points[*s.best_point]) : json(nullptr); };
+  s.reason = StopReason::completed;
+  s.message = "every grid point is evaluated";
+  for (std::size_t i = 0; i < n0 && s.reason == StopReason::completed; ++i) {
+    for (std::size_t j = 0; j < n1; ++j) {
+      if (is_cancelled(options)) {
+        s.reason = StopReason::cancelled;
+        s.message = "cancelled after " + std::to_string(s.evaluations) + " of " + std::to_string(progress.total) +
+                    " grid points";
+        break;
+      }
+      Params p = spec.base.params;
+      SweepPoint pt;
+      pt.values.push_back(axes[0].values[i]);
+      p[axes[0].parameter] = axes[0].values[i];
+      if (axes.size() == 2) {
+        pt.values.push_back(axes[1].values[j]);
+        p[axes[1].parameter] = axes[1].values[j];
+      }
+      pt.evaluation = evaluate(p);
+      if (pt.evaluation.realisable) {
+        const double length = stable_length(pt.evaluation.stable_intervals, spec.speed_range);
+        if (length > best_length) {
+          best_length = length;
+          s.best_point = s.points.size();
+        }
+      }
+      s.points.push_back(std::move(pt));
+      ++s.evaluations;
+      if (options.on_progress) {
+        progress.done = s.evaluations;
+        progress.cache = evaluate.counts;
+        options.on_progress(progress);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+MinimiseOptions minimise_options(const StudySpec& spec) {
+  const OptimiseSpec& o = spec.optimise;
+  MinimiseOptions mo;
+  mo.algorithm = o.algorithm;
+  for (const auto& v : o.variables) {
+    mo.lower.push_back(v.min);
+    mo.upper.push_back(v.max);
+    mo.x0.push_back(spec.base.params[v.parameter]);
+  }
+  mo.max_evaluations = o.max_evaluations;
+  mo.seed = o.seed;
+  mo.xtol_rel = o.xtol_rel;
+  mo.ftol_abs = o.ftol_abs;
+  return mo;
+}
+
+std::string StudyOptions::check() const {
+  if (!cache) return "StudyOptions::cache is required: every evaluation goes through the result cache";
+  return {};
+}
+
+StudySummary run_study(const StudySpec& spec, const StudyOptions& options) {
+  if (const std::string problem = options.check(); !problem.empty()) throw std::invalid_argument(problem);
+  StudySummary s;
+  s.kind = spec.kind;
+  Evaluator evaluate(spec, *options.cache);
+  if (spec.kind == Kind::optimise) {
+    run_optimise(spec, options, evaluate, s);
+  } else {
+    run_sweep(spec, options, evaluate, s);
+  }
+  s.cache = evaluate.counts;
+  return s;
+}
+
+json design_summary(const StudySpec& spec, const DesignRecord& d) {
+  json out = {{"evaluation", d.index >= 0 ? json(d.index) : json(nullptr)},
+              {"variables", variables_json(spec, d.params)},
+              {"objective", optional_json(d.score.objective)},
+              {"feasible", d.score.feasible}};
+  if (d.evaluation.realisable) {
+    json intervals = json::array();
+    for (const auto& iv : d.evaluation.stable_intervals) intervals.push_back({iv.lo, optional_json(iv.hi)});
+    out["stable_intervals"] = intervals;
+  }
+  return out;
+}
+
+json result_to_json(const StudySpec& spec, const StudySummary& s) {
+  json out = {{"kind", kind_name(spec.kind)},
+              {"spec", spec_to_json(spec)},
+              {"stop", {{"reason", stop_reason_name(s.reason)}, {"message", s.message}}},
+              {"evaluations", s.evaluations}};
+  if (spec.kind == Kind::optimise) {
+    const OptimiseSpec& o = spec.optimise;
+    out["stop"]["nlopt_result"] = s.nlopt_result;
+    out["algorithm"] = {{"name", o.algorithm}, {"description", algorithm_description(o.algorithm)}, {"seed", o.seed}};
+    out["objective"] = {{"name", objective_name(o.objective)},
+                        {"sense", maximised(o.objective) ? "maximise" : "minimise"},
+                        {"unit", "m/s"},
+                        {"speed_range", {spec.speed_range.from, spec.speed_range.to}}};
+    out["base"] = design_report(spec, *s.base, kResultSpeeds);
+    out["best"] = s.best ? design_report(spec, *s.best, kResultSpeeds) : json(nullptr);
+    json improvement = nullptr;
+    if (s.best && s.best->score.feasible && s.best->score.objective && s.base->score.objective) {
+      const double d = *s.best->score.objective - *s.base->score.objective;
+      improvement = maximised(o.objective) ? d : -d;
+    }
+    out["improvement"] = improvement;
+    json objective = json::array(), best = json::array();
+    for (const auto& x : s.history_objective) objective.push_back(optional_json(x));
+    for (const auto& x : s.history_best) best.push_back(optional_json(x));
+    out["history"] = {{"objective", objective}, {"best", best}, {"merit", s.history_merit}};
+  } else {
+    json axes = json::array();
+    for (const auto& a : spec.sweep.axes)
+      axes.push_back({{"parameter", kParamNames[a.parameter]}, {"values", a.values}});
+    out["axes"] = axes;
+    json points = json::array();
+    for (const auto& p : s.points) points.push_back(point_json(spec, p));
+    out["points"] = std::move(points);
+    out["best"] = s.best_point ? point_json(spec, s.points[*s.best_point]) : json(nullptr);
+  }
+  out["statistics"] = {
+      {"cache_hits", s.cache.hits}, {"cache_misses", s.cache.misses}, {"not_computed", s.cache.not_computed}};
+  return out;
+}
+
+}  // namespace bikestab::studies

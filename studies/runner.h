@@ -1,0 +1,103 @@
+// Running a study: Options in, Summary out.
+//
+//   StudyOptions o;  o.cache = &cache;  o.cancelled = [&] { return stop; };
+//   StudySummary s = run_study(parse_study_spec(doc), o);
+//   nlohmann::json result = result_to_json(spec, s);
+//
+// Every evaluation goes through the result cache (store/result_cache.h): the design is checked
+// by core's check(); an unrealisable one is reported and never computed or cached; a realisable
+// one is looked up under result_key("study-evaluation", design, model, {from, to}) and computed
+// (studies/evaluation.h) only on a miss. The run is a function of the spec alone (NLopt seeded
+// from the spec, cached evaluations bit-identical to computed ones), so a rerun, or a resume
+// after a crash that replays the evaluations already in the cache, gives the same result,
+// evaluation for evaluation. Cancellation is polled before every evaluation.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "store/result_cache.h"
+#include "studies/evaluation.h"
+#include "studies/nlopt_adapter.h"
+#include "studies/spec.h"
+
+namespace bikestab::studies {
+
+// The cache kind of a study evaluation.
+inline constexpr const char* kEvaluationKind = "study-evaluation";
+// Speeds of the eigenvalue sweeps of the base and best designs in an optimisation's result.
+inline constexpr int kResultSpeeds = 101;
+
+struct CacheCounts {
+  std::int64_t hits = 0;          // evaluations answered by the cache
+  std::int64_t misses = 0;        // evaluations computed (and stored)
+  std::int64_t not_computed = 0;  // unrealisable designs: checked, never computed
+};
+
+struct Progress {
+  int done = 0;   // evaluations made
+  int total = 0;  // evaluations at most
+  CacheCounts cache;
+  // The best design so far (optimise: least merit; sweep: longest stable range), as JSON.
+  std::function<nlohmann::json()> best;
+};
+
+struct StudyOptions {
+  store::ResultCache* cache = nullptr;  // required
+  std::function<bool()> cancelled;      // polled before every evaluation; may be empty
+  // Called after every evaluation; keep it cheap (the job layer throttles its writes).
+  std::function<void(const Progress&)> on_progress;
+  // Empty when usable; else what is wrong.
+  std::string check() const;
+};
+
+struct DesignRecord {
+  Params params;
+  Evaluation evaluation;
+  Score score;     // optimise only
+  int index = -1;  // evaluation number (0-based); -1 for the base design
+};
+
+struct SweepPoint {
+  std::vector<double> values;  // one per axis
+  Evaluation evaluation;
+};
+
+struct StudySummary {
+  Kind kind = Kind::optimise;
+  StopReason reason = StopReason::failed;
+  std::string message;       // why it stopped, in words
+  std::string nlopt_result;  // optimise: NLopt's return code
+  int evaluations = 0;
+  CacheCounts cache;
+
+  // optimise
+  std::optional<DesignRecord> base, best;
+  std::vector<std::optional<double>> history_objective, history_best;
+  std::vector<double> history_merit;
+
+  // sweep, in grid order (first axis slowest)
+  std::vector<SweepPoint> points;
+  std::optional<std::size_t> best_point;  // the longest stable range (first of equals)
+};
+
+// Throws std::invalid_argument when the options are unusable; the spec is already valid.
+StudySummary run_study(const StudySpec& spec, const StudyOptions& options);
+
+// The result document the API serves and `bikestab study show` prints (docs/STUDIES.md).
+// Its "statistics" member (cache counts) depends on what the cache held; everything else is a
+// function of the spec.
+nlohmann::json result_to_json(const StudySpec& spec, const StudySummary& summary);
+
+// What the NLopt adapter is given for an optimisation: the variables' bounds, the base design
+// as the starting point, the budget, the seed and the tolerances of the spec.
+MinimiseOptions minimise_options(const StudySpec& spec);
+
+// The best design so far as stored with the progress (and in the result).
+nlohmann::json design_summary(const StudySpec& spec, const DesignRecord& d);
+
+}  // namespace bikestab::studies

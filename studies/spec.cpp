@@ -1,0 +1,457 @@
+#include "studies/spec.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "studies/nlopt_adapter.h"
+
+namespace bikestab::studies {
+
+namespace {
+
+using nlohmann::json;
+
+std::string show(const json& v) {
+  return v.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+// The broken rules of one document, collected so that independent fields are reported together.
+class Errors {
+ public:
+  void add(std::string field, std::string value, std::string rule) {
+    list_.push_back({std::move(field), std::move(value), std::move(rule)});
+  }
+  void add(const ValidationError& e, const std::string& prefix) {
+    for (FieldError err : e.errors()) {
+      err.field = prefix + err.field;
+      list_.push_back(std::move(err));
+    }
+  }
+  bool empty() const { return list_.empty(); }
+  std::size_t size() const { return list_.size(); }
+  void throw_if_any() {
+    if (!list_.empty()) throw ValidationError(std::move(list_));
+  }
+
+ private:
+  std::vector<FieldError> list_;
+};
+
+std::string joined(std::initializer_list<const char*> names) {
+  std::string out;
+  for (const char* n : names) out.append(out.empty() ? "" : ", ").append(n);
+  return out;
+}
+
+// An object whose keys must be among `allowed`; false (and an error) when `j` is not an object.
+bool object_with(const json& j, const std::string& field, std::initializer_list<const char*> allowed, Errors& errors) {
+  if (!j.is_object()) {
+    errors.add(field, show(j), "must be a JSON object");
+    return false;
+  }
+  for (const auto& item : j.items()) {
+    const std::string& key = item.key();
+    if (std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; })) continue;
+    std::string path = field;
+    if (!path.empty()) path += '.';
+    path += key;
+    errors.add(std::move(path), show(item.value()), "unknown field (allowed: " + joined(allowed) + ")");
+  }
+  return true;
+}
+
+std::optional<double> finite_number(const json& v, const std::string& field, Errors& errors) {
+  if (!v.is_number()) {
+    errors.add(field, show(v), "must be a number");
+    return std::nullopt;
+  }
+  const double x = v.get<double>();
+  if (!std::isfinite(x)) {
+    errors.add(field, show(v), "must be a finite number");
+    return std::nullopt;
+  }
+  return x;
+}
+
+std::optional<double> speed(const json& v, const std::string& field, Errors& errors) {
+  const auto x = finite_number(v, field, errors);
+  if (x && (*x < 0 || *x > kMaxSpeed)) {
+    errors.add(field, show(v), "speed must be in [0, " + format_number(kMaxSpeed) + "] m/s");
+    return std::nullopt;
+  }
+  return x;
+}
+
+// A whole number in [lo, hi].
+std::optional<std::int64_t> integer(const json& v, const std::string& field, std::int64_t lo, std::int64_t hi,
+                                    Errors& errors) {
+  const bool whole = v.is_number_integer() || (v.is_number_float() && std::isfinite(v.get<double>()) &&
+                                               v.get<double>() == std::floor(v.get<double>()));
+  if (!whole) {
+    errors.add(field, show(v), "must be a whole number");
+    return std::nullopt;
+  }
+  const double x = v.get<double>();
+  if (x < static_cast<double>(lo) || x > static_cast<double>(hi)) {
+    errors.add(field, show(v), "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return std::nullopt;
+  }
+  return v.is_number_unsigned() ? static_cast<std::int64_t>(v.get<std::uint64_t>()) : v.get<std::int64_t>();
+}
+
+std::optional<std::size_t> parameter(const json& v, const std::string& field, Errors& errors) {
+  if (v.is_string())
+    if (const auto i = param_index(v.get<std::string>())) return i;
+  errors.add(field, show(v), "must be the name of one of the 26 benchmark parameters (w, c, lam, ..., IFyy)");
+  return std::nullopt;
+}
+
+std::optional<Kind> kind_of(const json& v, Errors& errors) {
+  if (v == "sweep") return Kind::sweep;
+  if (v == "optimise" || v == "optimize") return Kind::optimise;
+  errors.add("kind", show(v), "must be \"sweep\" or \"optimise\"");
+  return std::nullopt;
+}
+
+SpeedRange speed_range_of(const json& v, Errors& errors) {
+  SpeedRange r;
+  if (!v.is_array() || v.size() != 2) {
+    errors.add("speed_range", show(v), "must be [from, to] in m/s");
+    return r;
+  }
+  const auto from = speed(v[0], "speed_range[0]", errors);
+  const auto to = speed(v[1], "speed_range[1]", errors);
+  if (from && to) {
+    if (!(*from < *to))
+      errors.add("speed_range[1]", show(v[1]), "must be > speed_range[0] (" + format_number(*from) + ")");
+    r = {*from, *to};
+  }
+  return r;
+}
+
+std::optional<Axis> axis_of(const json& a, const std::string& field, Errors& errors) {
+  if (!object_with(a, field, {"parameter", "values", "from", "to", "steps"}, errors)) return std::nullopt;
+  const std::size_t before = errors.size();
+  Axis axis{};
+  if (!a.contains("parameter")) {
+    errors.add(field + ".parameter", "missing", "required field");
+  } else if (const auto p = parameter(a["parameter"], field + ".parameter", errors)) {
+    axis.parameter = *p;
+  }
+  const bool list = a.contains("values");
+  const bool range = a.contains("from") || a.contains("to") || a.contains("steps");
+  if (list == range) {
+    errors.add(field, show(a), "give either \"values\" (a list) or \"from\", \"to\" and \"steps\"");
+    return std::nullopt;
+  }
+  if (list) {
+    const json& vs = a["values"];
+    if (!vs.is_array() || vs.empty()) {
+      errors.add(field + ".values", show(vs), "must be a non-empty list of numbers");
+    } else if (vs.size() > kMaxGridPoints) {
+      errors.add(field + ".values", std::to_string(vs.size()) + " values",
+                 "at most " + std::to_string(kMaxGridPoints) + " grid points per sweep");
+    } else {
+      for (std::size_t i = 0; i < vs.size(); ++i)
+        if (const auto x = finite_number(vs[i], field + ".values[" + std::to_string(i) + "]", errors))
+          axis.values.push_back(*x);
+    }
+  } else {
+    std::optional<double> from, to;
+    std::optional<std::int64_t> steps;
+    for (const char* f : {"from", "to", "steps"})
+      if (!a.contains(f)) errors.add(field + "." + f, "missing", "required field");
+    if (a.contains("from")) from = finite_number(a["from"], field + ".from", errors);
+    if (a.contains("to")) to = finite_number(a["to"], field + ".to", errors);
+    if (a.contains("steps"))
+      steps = integer(a["steps"], field + ".steps", 2, static_cast<std::int64_t>(kMaxGridPoints), errors);
+    if (from && to && !(*to > *from))
+      errors.add(field + ".to", show(a["to"]), "must be > " + field + ".from (" + format_number(*from) + ")");
+    if (errors.size() == before && steps) {
+      // from + k (to - from) / (steps - 1): both ends exact.
+      for (std::int64_t k = 0; k < *steps; ++k)
+        axis.values.push_back(
+            k == *steps - 1 ? *to : *from + (*to - *from) * static_cast<double>(k) / static_cast<double>(*steps - 1));
+    }
+  }
+  if (errors.size() != before) return std::nullopt;
+  return axis;
+}
+
+SweepSpec sweep_of(const json& s, Errors& errors) {
+  SweepSpec out;
+  if (!object_with(s, "sweep", {"axes"}, errors)) return out;
+  if (!s.contains("axes")) {
+    errors.add("sweep.axes", "missing", "required field");
+    return out;
+  }
+  const json& axes = s["axes"];
+  if (!axes.is_array() || axes.empty() || axes.size() > 2) {
+    errors.add("sweep.axes", show(axes), "must be a list of one or two axes");
+    return out;
+  }
+  for (std::size_t i = 0; i < axes.size(); ++i)
+    if (auto a = axis_of(axes[i], "sweep.axes[" + std::to_string(i) + "]", errors)) out.axes.push_back(std::move(*a));
+  if (out.axes.size() == 2 && out.axes[0].parameter == out.axes[1].parameter)
+    errors.add("sweep.axes[1].parameter", show(axes[1]["parameter"]), "must differ from sweep.axes[0].parameter");
+  if (out.axes.size() == axes.size() && out.points() > kMaxGridPoints)
+    errors.add("sweep.axes", std::to_string(out.points()) + " grid points",
+               "at most " + std::to_string(kMaxGridPoints) + " grid points per sweep");
+  return out;
+}
+
+std::optional<Objective> objective_of(const json& v, Errors& errors) {
+  for (const Objective o : {Objective::stable_range, Objective::weave_speed, Objective::capsize_speed})
+    if (v == objective_name(o)) return o;
+  errors.add("optimise.objective", show(v), "must be \"stable_range\", \"weave_speed\" or \"capsize_speed\"");
+  return std::nullopt;
+}
+
+std::vector<Variable> variables_of(const json& vars, const Params& base, Errors& errors) {
+  std::vector<Variable> out;
+  if (!vars.is_object() || vars.empty()) {
+    errors.add("optimise.variables", show(vars),
+               "must be an object of one or more parameters, each {\"min\", \"max\"}");
+    return out;
+  }
+  for (const auto& [name, bounds] : vars.items()) {
+    const std::string field = "optimise.variables." + name;
+    const auto idx = param_index(name);
+    if (!idx) {
+      errors.add(field, show(bounds), "unknown parameter (expected one of the 26 benchmark parameters)");
+      continue;
+    }
+    if (std::any_of(out.begin(), out.end(), [&](const Variable& v) { return v.parameter == *idx; })) {
+      errors.add(field, show(bounds), "given twice (lam and lambda are the same parameter)");
+      continue;
+    }
+    if (!object_with(bounds, field, {"min", "max"}, errors)) continue;
+    std::optional<double> lo, hi;
+    for (const char* f : {"min", "max"})
+      if (!bounds.contains(f)) errors.add(field + "." + f, "missing", "required field");
+    if (bounds.contains("min")) lo = finite_number(bounds["min"], field + ".min", errors);
+    if (bounds.contains("max")) hi = finite_number(bounds["max"], field + ".max", errors);
+    if (!lo || !hi) continue;
+    if (!(*lo < *hi)) {
+      errors.add(field + ".max", show(bounds["max"]), "must be > " + field + ".min (" + format_number(*lo) + ")");
+      continue;
+    }
+    const double x0 = base[*idx];
+    if (!(x0 >= *lo && x0 <= *hi)) {
+      errors.add(field, show(bounds),
+                 "the base design's value " + format_number(x0) +
+                     " must lie inside [min, max]: the optimisation starts there");
+      continue;
+    }
+    out.push_back({*idx, *lo, *hi});
+  }
+  std::sort(out.begin(), out.end(), [](const Variable& a, const Variable& b) { return a.parameter < b.parameter; });
+  return out;
+}
+
+std::vector<Constraint> constraints_of(const json& cs, Errors& errors) {
+  std::vector<Constraint> out;
+  if (!object_with(cs, "optimise.constraints", {"weave_speed", "capsize_speed", "stable_range"}, errors)) return out;
+  for (const Quantity q : {Quantity::weave_speed, Quantity::capsize_speed, Quantity::stable_range}) {
+    const std::string name = quantity_name(q);
+    if (!cs.contains(name)) continue;
+    const std::string field = "optimise.constraints." + name;
+    const json& b = cs[name];
+    if (!object_with(b, field, {"min", "max"}, errors)) continue;
+    if (b.empty()) {
+      errors.add(field, show(b), "give \"min\", \"max\" or both (m/s)");
+      continue;
+    }
+    Constraint c{q, std::nullopt, std::nullopt};
+    const std::size_t before = errors.size();
+    if (b.contains("min")) c.min = speed(b["min"], field + ".min", errors);
+    if (b.contains("max")) c.max = speed(b["max"], field + ".max", errors);
+    if (c.min && c.max && *c.max < *c.min)
+      errors.add(field + ".max", show(b["max"]), "must be >= " + field + ".min (" + format_number(*c.min) + ")");
+    if (errors.size() == before) out.push_back(c);
+  }
+  return out;
+}
+
+OptimiseSpec optimise_of(const json& o, const Params& base, Errors& errors) {
+  OptimiseSpec out;
+  out.algorithm = default_algorithm();
+  if (!object_with(
+          o, "optimise",
+          {"variables", "objective", "constraints", "algorithm", "max_evaluations", "seed", "xtol_rel", "ftol_abs"},
+          errors))
+    return out;
+  if (!o.contains("variables")) {
+    errors.add("optimise.variables", "missing", "required field");
+  } else {
+    out.variables = variables_of(o["variables"], base, errors);
+  }
+  if (o.contains("objective"))
+    if (const auto obj = objective_of(o["objective"], errors)) out.objective = *obj;
+  if (o.contains("constraints")) out.constraints = constraints_of(o["constraints"], errors);
+  if (o.contains("algorithm")) {
+    const json& a = o["algorithm"];
+    if (!a.is_string() || !is_algorithm(a.get<std::string>())) {
+      errors.add("optimise.algorithm", show(a),
+                 "must be the name of an NLopt algorithm, e.g. \"LN_SBPLX\", \"LN_BOBYQA\", \"GN_CRS2_LM\", "
+                 "\"GN_ISRES\" (docs/STUDIES.md lists them)");
+    } else if (!is_available(a.get<std::string>())) {
+      errors.add("optimise.algorithm", show(a),
+                 "is an NLopt algorithm this build of the library does not provide (StoGO and AGS need NLopt's "
+                 "C++ part, LD_LBFGS_NOCEDAL is never built); choose another");
+    } else {
+      out.algorithm = canonical_algorithm(a.get<std::string>());
+    }
+  }
+  if (o.contains("max_evaluations"))
+    if (const auto n = integer(o["max_evaluations"], "optimise.max_evaluations", 1, kMaxEvaluations, errors))
+      out.max_evaluations = static_cast<int>(*n);
+  if (o.contains("seed"))
+    if (const auto s = integer(o["seed"], "optimise.seed", 0, std::int64_t{1} << 53, errors))
+      out.seed = static_cast<std::uint64_t>(*s);
+  for (const char* f : {"xtol_rel", "ftol_abs"}) {
+    if (!o.contains(f)) continue;
+    const std::string field = std::string("optimise.") + f;
+    const auto x = finite_number(o[f], field, errors);
+    if (x && *x < 0) errors.add(field, show(o[f]), "must be >= 0 (0 switches the criterion off)");
+    if (x && *x >= 0) (std::string_view(f) == "xtol_rel" ? out.xtol_rel : out.ftol_abs) = *x;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string kind_name(Kind k) {
+  return k == Kind::sweep ? "sweep" : "optimise";
+}
+
+// In the order of the enumerations.
+constexpr const char* kObjectiveNames[] = {"stable_range", "weave_speed", "capsize_speed"};
+constexpr const char* kQuantityNames[] = {"weave_speed", "capsize_speed", "stable_range"};
+
+std::string objective_name(Objective o) {
+  return kObjectiveNames[static_cast<int>(o)];
+}
+std::string quantity_name(Quantity q) {
+  return kQuantityNames[static_cast<int>(q)];
+}
+
+bool maximised(Objective o) {
+  return o != Objective::weave_speed;
+}
+
+std::string default_algorithm() {
+  return "GN_CRS2_LM";
+}
+
+std::size_t SweepSpec::points() const {
+  std::size_t n = axes.empty() ? 0 : 1;
+  for (const auto& a : axes) n *= a.values.size();
+  return n;
+}
+
+int StudySpec::total_evaluations() const {
+  return kind == Kind::sweep ? static_cast<int>(sweep.points()) : optimise.max_evaluations;
+}
+
+StudySpec parse_study_spec(const json& j) {
+  Errors errors;
+  StudySpec s;
+  if (!j.is_object()) throw ValidationError({{"study", show(j), "must be a JSON object"}});
+  object_with(j, "", {"kind", "name", "base", "model", "speed_range", "sweep", "optimise"}, errors);
+  std::optional<Kind> kind;
+  if (!j.contains("kind")) {
+    errors.add("kind", "missing", "required field (\"sweep\" or \"optimise\")");
+  } else {
+    kind = kind_of(j["kind"], errors);
+  }
+  if (j.contains("name")) {
+    const json& n = j["name"];
+    if (!n.is_string() || n.get<std::string>().size() > 200)
+      errors.add("name", show(n), "must be a string of at most 200 characters");
+    else
+      s.name = n.get<std::string>();
+  }
+  bool base_ok = false;
+  if (!j.contains("base")) {
+    errors.add("base", "missing", "required field (a BIKE, e.g. {\"preset\": \"benchmark\"})");
+  } else {
+    try {
+      s.base = bike_from_json(j["base"]);
+      s.base_json = j["base"];
+      if (s.base.parametrisation != "benchmark")
+        errors.add("base", show(j["base"]),
+                   "a study varies the 26 benchmark parameters: give a benchmark-parametrised bicycle (`bikestab "
+                   "convert` turns a sevilla bicycle into one)");
+      else
+        base_ok = true;
+    } catch (const ValidationError& e) {
+      errors.add(e, "base.");
+    }
+  }
+  if (j.contains("model")) {
+    const json& m = j["model"];
+    if (!m.is_string()) {
+      errors.add("model", show(m), "must be \"closed-form\" or \"multibody\"");
+    } else {
+      try {
+        s.model = parse_model(m.get<std::string>(), "model");
+      } catch (const ValidationError& e) {
+        errors.add(e, "");
+      }
+    }
+  }
+  if (j.contains("speed_range")) s.speed_range = speed_range_of(j["speed_range"], errors);
+  if (kind) {
+    s.kind = *kind;
+    const char* section = *kind == Kind::sweep ? "sweep" : "optimise";
+    const char* other = *kind == Kind::sweep ? "optimise" : "sweep";
+    if (j.contains(other))
+      errors.add(other, show(j[other]), std::string("not allowed in a study of kind \"") + section + "\"");
+    if (!j.contains(section)) {
+      errors.add(section, "missing", std::string("required for a study of kind \"") + section + "\"");
+    } else if (*kind == Kind::sweep) {
+      s.sweep = sweep_of(j["sweep"], errors);
+    } else if (base_ok) {
+      s.optimise = optimise_of(j["optimise"], s.base.params, errors);
+    }
+  }
+  errors.throw_if_any();
+  return s;
+}
+
+json spec_to_json(const StudySpec& s) {
+  json j = {{"kind", kind_name(s.kind)},
+            {"base", s.base_json},
+            {"model", model_name(s.model)},
+            {"speed_range", {s.speed_range.from, s.speed_range.to}}};
+  if (!s.name.empty()) j["name"] = s.name;
+  if (s.kind == Kind::sweep) {
+    json axes = json::array();
+    for (const auto& a : s.sweep.axes) axes.push_back({{"parameter", kParamNames[a.parameter]}, {"values", a.values}});
+    j["sweep"] = {{"axes", axes}};
+  } else {
+    const OptimiseSpec& o = s.optimise;
+    json vars = json::object();
+    for (const auto& v : o.variables) vars[std::string(kParamNames[v.parameter])] = {{"min", v.min}, {"max", v.max}};
+    json cons = json::object();
+    for (const auto& c : o.constraints) {
+      json b = json::object();
+      if (c.min) b["min"] = *c.min;
+      if (c.max) b["max"] = *c.max;
+      cons[quantity_name(c.quantity)] = b;
+    }
+    j["optimise"] = {{"variables", vars},
+                     {"objective", objective_name(o.objective)},
+                     {"constraints", cons},
+                     {"algorithm", o.algorithm},
+                     {"max_evaluations", o.max_evaluations},
+                     {"seed", o.seed},
+                     {"xtol_rel", o.xtol_rel},
+                     {"ftol_abs", o.ftol_abs}};
+  }
+  return j;
+}
+
+}  // namespace bikestab::studies

@@ -1,0 +1,109 @@
+// The study specification: one JSON document for the CLI (`bikestab study run SPEC.json`)
+// and the API (`POST /api/v1/studies`), docs/STUDIES.md.
+//
+//   {"kind": "sweep" | "optimise",
+//    "name": "label (optional)",
+//    "base": BIKE (as in the API; benchmark parametrisation),
+//    "model": "closed-form" (default) | "multibody",
+//    "speed_range": [0, 10],                         m/s, optional (default [0, 10])
+//    "sweep": {"axes": [{"parameter": "c", "from": 0, "to": 0.2, "steps": 50},
+//                       {"parameter": "lam", "values": [0.1, 0.2]}]},
+//    "optimise": {"variables": {"c": {"min": 0, "max": 0.15}, ...},
+//                 "objective": "stable_range" | "weave_speed" | "capsize_speed",
+//                 "constraints": {"weave_speed": {"max": 4}, "capsize_speed": {"min": 8},
+//                                 "stable_range": {"min": 2}},
+//                 "algorithm": "GN_CRS2_LM", "max_evaluations": 1000, "seed": 0,
+//                 "xtol_rel": 1e-8, "ftol_abs": 0}}
+//
+// Parsing checks everything once and throws ValidationError naming each broken field
+// (dotted paths from the document root, e.g. "optimise.variables.c.min"), its value and the
+// rule. The parsed spec is normalised (defaults filled in, variables in the order of the 26
+// parameters), and spec_to_json() of it is the canonical form that is stored and replayed.
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/bike_json.h"
+#include "core/engine.h"
+
+namespace bikestab::studies {
+
+// Limits on one study (errors name them).
+inline constexpr int kMaxEvaluations = 100'000;        // optimise.max_evaluations
+inline constexpr std::size_t kMaxGridPoints = 40'000;  // product of the sweep axes' lengths
+inline constexpr int kDefaultMaxEvaluations = 1000;
+inline constexpr double kDefaultXtolRel = 1e-8;
+
+enum class Kind { sweep, optimise };
+enum class Objective { stable_range, weave_speed, capsize_speed };
+// A quantity that constraints bound: the two critical speeds and the stable range.
+enum class Quantity { weave_speed, capsize_speed, stable_range };
+
+std::string kind_name(Kind k);
+std::string objective_name(Objective o);
+std::string quantity_name(Quantity q);
+bool maximised(Objective o);  // stable_range, capsize_speed: larger is better
+
+struct SpeedRange {
+  double from = 0, to = 10;  // m/s, 0 <= from < to <= kMaxSpeed
+};
+
+struct Axis {
+  std::size_t parameter;  // index into kParamNames
+  std::vector<double> values;
+};
+
+struct Variable {
+  std::size_t parameter;  // index into kParamNames
+  double min, max;
+};
+
+struct Constraint {
+  Quantity quantity;
+  std::optional<double> min, max;  // m/s
+};
+
+struct SweepSpec {
+  std::vector<Axis> axes;  // one or two
+  std::size_t points() const;
+};
+
+struct OptimiseSpec {
+  std::vector<Variable> variables;  // ascending parameter index
+  Objective objective = Objective::stable_range;
+  std::vector<Constraint> constraints;  // at most one per quantity, in Quantity order
+  std::string algorithm;                // NLopt name without the NLOPT_ prefix, e.g. "LN_SBPLX"
+  int max_evaluations = kDefaultMaxEvaluations;
+  std::uint64_t seed = 0;
+  double xtol_rel = kDefaultXtolRel;  // NLopt's relative tolerance on the variables (0: off)
+  double ftol_abs = 0;                // NLopt's absolute tolerance on the merit (0: off)
+};
+
+struct StudySpec {
+  Kind kind = Kind::optimise;
+  std::string name;
+  Bike base;
+  nlohmann::json base_json;  // the BIKE as given (echoed in the canonical form)
+  Model model = Model::closed_form;
+  SpeedRange speed_range;
+  SweepSpec sweep;        // kind == sweep
+  OptimiseSpec optimise;  // kind == optimise
+
+  // Evaluations the study will make at most (grid points, or max_evaluations).
+  int total_evaluations() const;
+};
+
+// The default algorithm (docs/STUDIES.md, "Choice of algorithm").
+std::string default_algorithm();
+
+// Throws ValidationError (every broken field at once where they are independent).
+StudySpec parse_study_spec(const nlohmann::json& j);
+
+// The normalised spec; parse_study_spec(spec_to_json(s)) gives s back.
+nlohmann::json spec_to_json(const StudySpec& s);
+
+}  // namespace bikestab::studies
