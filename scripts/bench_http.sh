@@ -32,7 +32,7 @@ done
 url="http://127.0.0.1:$port"
 curl -sf -X POST -H 'Content-Type: application/json' -d '{"bicycle": {"preset": "benchmark"}}' "$url/api/v1/band" >/dev/null
 
-echo "bench_http: $(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores, wrk -t2 -c$connections -d$duration, server --threads $server_threads, $url"
+echo "bench_http: $(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores, load $(cut -d" " -f1-3 /proc/loadavg), wrk -t2 -c$connections -d$duration, server --threads $server_threads, $url"
 declare -A rps
 for scenario in health eigenvalues band-miss band-hit; do
   : >"$tmp/serve.log"  # the request log of one scenario at a time

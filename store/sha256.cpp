@@ -1,5 +1,10 @@
 #include "store/sha256.h"
 
+#if defined(__x86_64__)
+#include <cpuid.h>
+#include <immintrin.h>
+#endif
+
 namespace bikestab::store {
 
 namespace {
@@ -43,15 +48,71 @@ void compress(std::array<std::uint32_t, 8>& H, const std::uint8_t* block) {
   H[0] += a, H[1] += b, H[2] += c, H[3] += d, H[4] += e, H[5] += f, H[6] += g, H[7] += h;
 }
 
+#if defined(__x86_64__)
+// The same compression with the SHA extensions of x86 (sha256rnds2 does two rounds; the state
+// lives as ABEF / CDGH), about ten times faster. Used only where CPUID reports them.
+__attribute__((target("sha,sse4.1"))) void compress_sha_ni(std::array<std::uint32_t, 8>& H,
+                                                              const std::uint8_t* block) {
+  const __m128i kBigEndian = _mm_set_epi64x(0x0c0d0e0f08090a0bULL, 0x0405060700010203ULL);
+  __m128i tmp = _mm_shuffle_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(&H[0])), 0xB1);  // CDAB
+  __m128i state1 = _mm_shuffle_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(&H[4])), 0x1B);  // EFGH
+  __m128i state0 = _mm_alignr_epi8(tmp, state1, 8);     // ABEF
+  state1 = _mm_blend_epi16(state1, tmp, 0xF0);          // CDGH
+  const __m128i abef = state0, cdgh = state1;
+  __m128i w[4];  // W[4g-16 .. 4g-1], as four groups of four words
+  for (int g = 0; g < 16; ++g) {
+    __m128i& cur = w[g & 3];
+    if (g < 4) {
+      cur = _mm_shuffle_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(block + 16 * g)), kBigEndian);
+    } else {
+      // W[t] = s1(W[t-2]) + W[t-7] + s0(W[t-15]) + W[t-16] for t = 4g .. 4g+3.
+      const __m128i prev = w[(g - 1) & 3];
+      __m128i x = _mm_sha256msg1_epu32(cur, w[(g - 3) & 3]);
+      x = _mm_add_epi32(x, _mm_alignr_epi8(prev, w[(g - 2) & 3], 4));
+      cur = _mm_sha256msg2_epu32(x, prev);
+    }
+    __m128i wk = _mm_add_epi32(cur, _mm_loadu_si128(reinterpret_cast<const __m128i*>(&kRound[4 * g])));
+    state1 = _mm_sha256rnds2_epu32(state1, state0, wk);
+    wk = _mm_shuffle_epi32(wk, 0x0E);
+    state0 = _mm_sha256rnds2_epu32(state0, state1, wk);
+  }
+  state0 = _mm_add_epi32(state0, abef);
+  state1 = _mm_add_epi32(state1, cdgh);
+  tmp = _mm_shuffle_epi32(state0, 0x1B);     // FEBA
+  state1 = _mm_shuffle_epi32(state1, 0xB1);  // DCHG
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(&H[0]), _mm_blend_epi16(tmp, state1, 0xF0));  // DCBA
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(&H[4]), _mm_alignr_epi8(state1, tmp, 8));    // HGFE
+}
+
+bool cpu_has_sha_ni() {
+  unsigned a = 0, b = 0, c = 0, d = 0;
+  if (!__get_cpuid(1, &a, &b, &c, &d) || !(c & bit_SSE4_1) || !(c & bit_SSSE3)) return false;
+  if (!__get_cpuid_count(7, 0, &a, &b, &c, &d)) return false;
+  return (b & bit_SHA) != 0;
+}
+#endif
+
+using Compress = void (*)(std::array<std::uint32_t, 8>&, const std::uint8_t*);
+
+Compress pick(bool allow_cpu_extensions) {
+#if defined(__x86_64__)
+  static const bool has_ni = cpu_has_sha_ni();
+  if (allow_cpu_extensions && has_ni) return compress_sha_ni;
+#endif
+  (void)allow_cpu_extensions;
+  return compress;
+}
+
 }  // namespace
 
-Digest sha256(std::string_view data) {
+Digest sha256(std::string_view data, bool allow_cpu_extensions) {
+  const Compress block = pick(allow_cpu_extensions);
   std::array<std::uint32_t, 8> H = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
                                     0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
   const auto* bytes = reinterpret_cast<const std::uint8_t*>(data.data());
   const std::size_t n = data.size();
   std::size_t i = 0;
-  for (; i + 64 <= n; i += 64) compress(H, bytes + i);
+  for (; i + 64 <= n; i += 64) block(H, bytes + i);
 
   // Padding: 0x80, zeros, then the message length in bits as 64-bit big-endian (section 5.1.1).
   std::array<std::uint8_t, 128> tail{};
@@ -61,8 +122,8 @@ Digest sha256(std::string_view data) {
   const std::size_t tail_len = rest + 1 + 8 <= 64 ? 64 : 128;
   const std::uint64_t bits = std::uint64_t(n) * 8;
   for (int k = 0; k < 8; ++k) tail[tail_len - 1 - k] = std::uint8_t(bits >> (8 * k));
-  compress(H, tail.data());
-  if (tail_len == 128) compress(H, tail.data() + 64);
+  block(H, tail.data());
+  if (tail_len == 128) block(H, tail.data() + 64);
 
   Digest out;
   for (int k = 0; k < 8; ++k)
@@ -70,9 +131,9 @@ Digest sha256(std::string_view data) {
   return out;
 }
 
-std::string sha256_hex(std::string_view data) {
+std::string sha256_hex(std::string_view data, bool allow_cpu_extensions) {
   static constexpr char kHex[] = "0123456789abcdef";
-  const Digest d = sha256(data);
+  const Digest d = sha256(data, allow_cpu_extensions);
   std::string out(64, '0');
   for (std::size_t k = 0; k < d.size(); ++k) {
     out[2 * k] = kHex[d[k] >> 4];

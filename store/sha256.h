@@ -11,9 +11,11 @@ namespace bikestab::store {
 
 using Digest = std::array<std::uint8_t, 32>;
 
-Digest sha256(std::string_view data);
+// With the x86 SHA extensions where the CPU has them, unless `allow_cpu_extensions` is false
+// (the portable code, for tests that compare the two).
+Digest sha256(std::string_view data, bool allow_cpu_extensions = true);
 
 // 64 lowercase hexadecimal digits.
-std::string sha256_hex(std::string_view data);
+std::string sha256_hex(std::string_view data, bool allow_cpu_extensions = true);
 
 }  // namespace bikestab::store

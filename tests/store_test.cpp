@@ -36,15 +36,28 @@ std::int64_t count_rows(Database& db, const std::string& table) {
 // ---- SHA-256 ----
 
 TEST(Sha256, PublishedVectors) {
-  // FIPS 180-2, appendix B, and the NIST examples for the empty message.
-  EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
-  EXPECT_EQ(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
-  EXPECT_EQ(sha256_hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
-            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
-  EXPECT_EQ(sha256_hex("abcdefghbcdefghicdefghijdefghijkefghijklfghijklmghijklmnhijklmnoijklmnopjklmnopqklmnopqrlmnopqrs"
-                       "mnopqrstnopqrstu"),
-            "cf5b16a778af8380036ce59e7b0492370b249b11e8f07a51afac45037afee9d1");
-  EXPECT_EQ(sha256_hex(std::string(1000000, 'a')), "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+  // FIPS 180-2, appendix B, and the NIST examples for the empty message; both the portable
+  // code and (where the CPU has them) the SHA extensions.
+  for (const bool extensions : {false, true}) {
+    EXPECT_EQ(sha256_hex("abc", extensions), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+    EXPECT_EQ(sha256_hex("", extensions), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+    EXPECT_EQ(sha256_hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq", extensions),
+              "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+    EXPECT_EQ(sha256_hex("abcdefghbcdefghicdefghijdefghijkefghijklfghijklmghijklmnhijklmnoijklmnopjklmnopqklmnopqrl"
+                         "mnopqrsmnopqrstnopqrstu",
+                         extensions),
+              "cf5b16a778af8380036ce59e7b0492370b249b11e8f07a51afac45037afee9d1");
+    EXPECT_EQ(sha256_hex(std::string(1000000, 'a'), extensions),
+              "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+  }
+}
+
+TEST(Sha256, ExtensionsAgreeWithThePortableCode) {
+  std::string data;
+  for (int n = 0; n <= 300; ++n) {
+    EXPECT_EQ(sha256(data, true), sha256(data, false)) << "length " << n;
+    data += static_cast<char>((n * 131 + 7) % 256);
+  }
 }
 
 TEST(Sha256, PaddingBoundaries) {
@@ -62,7 +75,8 @@ TEST(Sha256, PaddingBoundaries) {
   for (const auto& [n, hex] : cases) {
     std::string data;
     for (int i = 0; i < n; ++i) data += static_cast<char>((i * 7) % 256);
-    EXPECT_EQ(sha256_hex(data), hex) << "length " << n;
+    EXPECT_EQ(sha256_hex(data, false), hex) << "length " << n;
+    EXPECT_EQ(sha256_hex(data, true), hex) << "length " << n;
   }
 }
 
