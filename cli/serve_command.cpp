@@ -4,8 +4,8 @@
 
 #include <atomic>
 #include <cerrno>
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <ctime>
 #include <filesystem>
 #include <iostream>
@@ -19,7 +19,9 @@
 namespace bikestab::cli {
 namespace {
 
-void log_line(const nlohmann::json& j) { std::cerr << j.dump() << std::endl; }
+void log_line(const nlohmann::json& j) {
+  std::cerr << j.dump() << std::endl;
+}
 
 int integer_option(const Args& a, const std::string& name, double lo, double hi) {
   const double x = a.number(name);

@@ -18,7 +18,9 @@ using nlohmann::json;
 
 // ---- Reading requests ----
 
-std::string text_of(const json& v) { return v.dump(-1, ' ', false, json::error_handler_t::replace); }
+std::string text_of(const json& v) {
+  return v.dump(-1, ' ', false, json::error_handler_t::replace);
+}
 
 // Validation errors of several fields, reported together.
 class Errors {
@@ -149,17 +151,20 @@ std::vector<double> speeds_field(const json& s) {
   if (s.is_array()) {
     if (s.empty()) throw ValidationError({{"speeds", "[]", "must hold at least one speed"}});
     if (s.size() > kMaxSweepSpeeds)
-      throw ValidationError({{"speeds", std::to_string(s.size()) + " speeds", "at most " + limit + " speeds per sweep"}});
+      throw ValidationError(
+          {{"speeds", std::to_string(s.size()) + " speeds", "at most " + limit + " speeds per sweep"}});
     Errors errors;
     std::vector<double> out;
     out.reserve(s.size());
     for (std::size_t i = 0; i < s.size(); ++i)
-      if (auto v = errors.attempt([&] { return speed_field(s[i], "speeds[" + std::to_string(i) + "]"); })) out.push_back(*v);
+      if (auto v = errors.attempt([&] { return speed_field(s[i], "speeds[" + std::to_string(i) + "]"); }))
+        out.push_back(*v);
     errors.throw_if_any();
     return out;
   }
   if (!s.is_object())
-    throw ValidationError({{"speeds", text_of(s), "must be {\"from\": a, \"to\": b, \"step\": s} or an array of speeds"}});
+    throw ValidationError(
+        {{"speeds", text_of(s), "must be {\"from\": a, \"to\": b, \"step\": s} or an array of speeds"}});
   Errors errors;
   for (const auto& [key, value] : s.items())
     if (key != "from" && key != "to" && key != "step")
@@ -185,7 +190,9 @@ std::vector<double> speeds_field(const json& s) {
 
 // ---- Answers ----
 
-ApiReply ok(std::string body) { return {200, std::move(body), "application/json", {}}; }
+ApiReply ok(std::string body) {
+  return {200, std::move(body), "application/json", {}};
+}
 
 // What a result was computed with, as the CLI prints it.
 std::string tagged(json j, const Design& d) {
@@ -215,7 +222,9 @@ ApiReply get_health(const ApiRequest&, ApiContext&) {
   return ok(body);
 }
 
-ApiReply get_openapi(const ApiRequest&, ApiContext&) { return ok(std::string(openapi_document())); }
+ApiReply get_openapi(const ApiRequest&, ApiContext&) {
+  return ok(std::string(openapi_document()));
+}
 
 ApiReply get_bicycles(const ApiRequest&, ApiContext&) {
   static const std::string body = [] {
@@ -230,19 +239,19 @@ ApiReply get_bicycles(const ApiRequest&, ApiContext&) {
 ApiReply get_bicycle(const ApiRequest& rq, ApiContext&) {
   const std::string& name = rq.params.at(0);
   const Preset* p = find_preset(name);
-  if (!p)
-    throw ProblemError(status_problem(404, "no bicycle named '" + name + "'; GET /api/v1/bicycles lists them"));
+  if (!p) throw ProblemError(status_problem(404, "no bicycle named '" + name + "'; GET /api/v1/bicycles lists them"));
   json params = json::object();
   if (p->parametrisation == "benchmark") {
     params = params_to_json(p->params);
   } else {
     for (const auto& [k, v] : p->values) params[k] = v;
   }
-  return ok(json{{"name", p->name},
-                 {"description", p->description},
-                 {"parametrisation", p->parametrisation},
-                 {"parameters", params}}
-                .dump());
+  return ok(json{
+      {"name", p->name},
+      {"description", p->description},
+      {"parametrisation", p->parametrisation},
+      {"parameters",
+       params}}.dump());
 }
 
 ApiReply post_eigenvalues(const ApiRequest& rq, ApiContext&) {
@@ -282,8 +291,7 @@ ApiReply post_matrices(const ApiRequest& rq, ApiContext& ctx) {
   Errors errors;
   const json body = request_object(rq.body, {"bicycle"}, {"model"}, errors);
   const Design d = design_of(body, errors);
-  return cached(ctx, store::result_key("matrices", d.bike, d.model),
-                [&] { return tagged(to_json(linearised(d)), d); });
+  return cached(ctx, store::result_key("matrices", d.bike, d.model), [&] { return tagged(to_json(linearised(d)), d); });
 }
 
 constexpr Route kRoutes[] = {

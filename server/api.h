@@ -34,14 +34,14 @@ struct ApiReply {
   int status = 200;
   std::string body;
   std::string content_type = "application/json";
-  std::string cache;  // "hit" or "miss" for cached results, else empty
+  std::string cache;                                              // "hit" or "miss" for cached results, else empty
   std::vector<std::pair<std::string, std::string>> headers = {};  // more headers, e.g. Location
 };
 
 struct ApiContext {
   store::ResultCache& cache;
   std::function<void(const std::string&)> log;  // one JSON line, for events such as cache failures
-  StudyWorkers* studies = nullptr;               // the study routes' queue (server/studies_routes.h)
+  StudyWorkers* studies = nullptr;              // the study routes' queue (server/studies_routes.h)
 };
 
 using RouteFn = ApiReply (*)(const ApiRequest&, ApiContext&);

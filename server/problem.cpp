@@ -40,8 +40,11 @@ Problem invalid_input(const ValidationError& e) {
 Problem status_problem(int status, std::string detail) {
   for (const auto& s : kStatuses)
     if (s.status == status) return {status, s.type, s.title, std::move(detail), {}};
-  return {status, status >= 500 ? "internal-error" : "bad-request", "HTTP " + std::to_string(status),
-          std::move(detail), {}};
+  return {status,
+          status >= 500 ? "internal-error" : "bad-request",
+          "HTTP " + std::to_string(status),
+          std::move(detail),
+          {}};
 }
 
 std::string problem_body(const Problem& p, const std::string& instance) {
@@ -54,7 +57,8 @@ std::string problem_body(const Problem& p, const std::string& instance) {
     nlohmann::json list = nlohmann::json::array();
     for (const auto& e : p.errors) {
       std::string value = e.value;
-      if (value.size() > kMaxValueChars) value = value.substr(0, kMaxValueChars) + "... (" + std::to_string(e.value.size()) + " characters)";
+      if (value.size() > kMaxValueChars)
+        value = value.substr(0, kMaxValueChars) + "... (" + std::to_string(e.value.size()) + " characters)";
       list.push_back({{"field", e.field}, {"value", value}, {"message", e.message}});
     }
     j["errors"] = std::move(list);

@@ -14,9 +14,9 @@ namespace bikestab::server {
 
 struct Problem {
   int status;
-  std::string type;    // slug under /problems/, e.g. "invalid-input"
-  std::string title;   // short, the same for every problem of this type
-  std::string detail;  // this occurrence, in words
+  std::string type;                // slug under /problems/, e.g. "invalid-input"
+  std::string title;               // short, the same for every problem of this type
+  std::string detail;              // this occurrence, in words
   std::vector<FieldError> errors;  // for validation failures
 };
 

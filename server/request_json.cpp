@@ -126,8 +126,8 @@ json parse_request_json(std::string_view body, int max_depth) {
   if (json::sax_parse(body, &sax)) return std::move(sax.root);
 
   if (sax.too_deep_) {
-    malformed("the JSON is nested deeper than " + std::to_string(max_depth) + " levels (at field '" +
-              sax.path(true) + "')");
+    malformed("the JSON is nested deeper than " + std::to_string(max_depth) + " levels (at field '" + sax.path(true) +
+              "')");
   }
   const std::string field = sax.path(true).empty() ? "body" : sax.path(true);
   const std::string& t = sax.error_token_;

@@ -87,8 +87,8 @@ bool is_json_media_type(const std::string& content_type) {
   std::string lower;
   for (char c : type)
     if (c != ' ' && c != '\t') lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return lower == "application/json" || (lower.rfind("application/", 0) == 0 && lower.size() > 5 &&
-                                         lower.compare(lower.size() - 5, 5, "+json") == 0);
+  return lower == "application/json" ||
+         (lower.rfind("application/", 0) == 0 && lower.size() > 5 && lower.compare(lower.size() - 5, 5, "+json") == 0);
 }
 
 }  // namespace
@@ -106,8 +106,8 @@ struct Server::Impl {
       (r.method == "GET" ? it->get : r.method == "DELETE" ? it->del : it->post) = &r;
     }
     for (Path& p : paths)
-      p.allow = std::string(p.get ? "GET, HEAD, " : "") + (p.post ? "POST, " : "") + (p.del ? "DELETE, " : "") +
-                "OPTIONS";
+      p.allow =
+          std::string(p.get ? "GET, HEAD, " : "") + (p.post ? "POST, " : "") + (p.del ? "DELETE, " : "") + "OPTIONS";
   }
 
   // The routes of one path template.
@@ -134,8 +134,8 @@ struct Server::Impl {
   void configure();
   // The route for the request's path and method, or 404 / 405 / OPTIONS.
   void dispatch(const httplib::Request& req, httplib::Response& res, std::string_view body);
-  void answer(const Route& route, std::vector<std::string> params, const httplib::Request& req,
-              httplib::Response& res, std::string_view body);
+  void answer(const Route& route, std::vector<std::string> params, const httplib::Request& req, httplib::Response& res,
+              std::string_view body);
   // Reads the body into `out` (at most kMaxBodyBytes); false when it answered 413 or 400 itself.
   bool read_body(const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader,
                  std::string& out);
@@ -165,8 +165,8 @@ void Server::Impl::answer(const Route& route, std::vector<std::string> params, c
   }
 }
 
-bool Server::Impl::read_body(const httplib::Request& req, httplib::Response& res,
-                             const httplib::ContentReader& reader, std::string& out) {
+bool Server::Impl::read_body(const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader,
+                             std::string& out) {
   std::size_t seen = 0;
   const bool complete = reader([&](const char* data, std::size_t n) {
     seen += n;
@@ -175,10 +175,9 @@ bool Server::Impl::read_body(const httplib::Request& req, httplib::Response& res
   });
   // httplib itself refuses a Content-Length above the limit (413) without calling us.
   if (res.status == 413 || seen > kMaxBodyBytes) {
-    set_problem(res,
-                status_problem(413, "the request body exceeds the limit of " + std::to_string(kMaxBodyBytes) +
-                                        " bytes"),
-                req.path);
+    set_problem(
+        res, status_problem(413, "the request body exceeds the limit of " + std::to_string(kMaxBodyBytes) + " bytes"),
+        req.path);
     return false;
   }
   if (!complete) {
@@ -203,7 +202,8 @@ void Server::Impl::log_request(const httplib::Request& req, const httplib::Respo
   line.append("{\"time\":\"").append(utc_now()).append("\",\"method\":").append(quoted(req.method));
   line.append(",\"path\":").append(quoted(req.path)).append(",\"status\":").append(std::to_string(res.status));
   line.append(",\"duration_ms\":").append(duration).append(",\"bytes\":").append(std::to_string(res.body.size()));
-  if (res.has_header("X-Bikestab-Cache")) line.append(",\"cache\":").append(quoted(res.get_header_value("X-Bikestab-Cache")));
+  if (res.has_header("X-Bikestab-Cache"))
+    line.append(",\"cache\":").append(quoted(res.get_header_value("X-Bikestab-Cache")));
   if (!req.remote_addr.empty()) line.append(",\"remote\":").append(quoted(req.remote_addr));
   line += '}';
   log(line);
@@ -256,7 +256,7 @@ void Server::Impl::configure() {
     } catch (...) {
     }
     log(json{{"event", "internal-error"}, {"path", req.path}, {"error", what}}.dump(-1, ' ', false,
-                                                                                       json::error_handler_t::replace));
+                                                                                    json::error_handler_t::replace));
     res.headers.erase("X-Bikestab-Cache");
     set_problem(res, status_problem(500, "internal error: " + what), req.path);
   });
@@ -302,9 +302,9 @@ void Server::Impl::dispatch(const httplib::Request& req, httplib::Response& res,
     return;
   }
   const Route* route = req.method == "GET" || req.method == "HEAD" ? path->get
-                       : req.method == "POST"                     ? path->post
-                       : req.method == "DELETE"                   ? path->del
-                                                                  : nullptr;
+                       : req.method == "POST"                      ? path->post
+                       : req.method == "DELETE"                    ? path->del
+                                                                   : nullptr;
   if (!route) {
     res.set_header("Allow", path->allow);
     set_problem(res, status_problem(405, req.method + " is not allowed on " + req.path + "; allowed: " + path->allow),
@@ -328,10 +328,16 @@ Server::Server(Options options) : impl_(std::make_unique<Impl>(std::move(options
   }
 }
 
-Server::~Server() { stop(); }
+Server::~Server() {
+  stop();
+}
 
-int Server::port() const { return impl_->port; }
-const Options& Server::options() const { return impl_->options; }
+int Server::port() const {
+  return impl_->port;
+}
+const Options& Server::options() const {
+  return impl_->options;
+}
 
 bool Server::run() {
   impl_->run_entered = true;
@@ -351,7 +357,8 @@ void Server::stop() {
     impl_->stop_requested = true;
     // httplib's stop() only acts on a running loop: wait for run() to get there (or to end).
     if (impl_->run_entered)
-      while (!impl_->http.is_running() && !impl_->run_finished) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      while (!impl_->http.is_running() && !impl_->run_finished)
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
     impl_->http.stop();
   });
   if (impl_->thread.joinable()) impl_->thread.join();

@@ -18,7 +18,7 @@ struct Options {
   std::string host = "127.0.0.1";  // loopback unless asked otherwise
   int port = 8080;                 // 0: any free port (see Server::port())
   std::string db_path = "./var/bikestab.db";
-  int threads = 0;                 // worker threads (one per open connection); 0: kDefaultThreads
+  int threads = 0;                                 // worker threads (one per open connection); 0: kDefaultThreads
   std::string web_dir = BIKESTAB_DEFAULT_WEB_DIR;  // built web assets; a placeholder page if absent
   // Receives each log line (a JSON object, no newline); default: stderr.
   std::function<void(const std::string&)> log;

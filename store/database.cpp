@@ -24,11 +24,17 @@ Statement::Statement(sqlite3* db, std::string_view sql) : db_(db), stmt_(nullptr
     fail("prepare");
 }
 
-Statement::~Statement() { sqlite3_finalize(stmt_); }
+Statement::~Statement() {
+  sqlite3_finalize(stmt_);
+}
 
-Statement::Statement(Statement&& other) noexcept : db_(other.db_), stmt_(other.stmt_) { other.stmt_ = nullptr; }
+Statement::Statement(Statement&& other) noexcept : db_(other.db_), stmt_(other.stmt_) {
+  other.stmt_ = nullptr;
+}
 
-void Statement::fail(const char* what) const { store::fail(db_, what); }
+void Statement::fail(const char* what) const {
+  store::fail(db_, what);
+}
 
 Statement& Statement::bind(int index, std::string_view text) {
   if (sqlite3_bind_text64(stmt_, index, text.data(), text.size(), SQLITE_TRANSIENT, SQLITE_UTF8) != SQLITE_OK)
@@ -54,7 +60,9 @@ std::string Statement::text(int column) const {
   return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(stmt_, column))) : std::string();
 }
 
-std::int64_t Statement::integer(int column) const { return sqlite3_column_int64(stmt_, column); }
+std::int64_t Statement::integer(int column) const {
+  return sqlite3_column_int64(stmt_, column);
+}
 
 void Statement::reset() {
   sqlite3_reset(stmt_);
@@ -77,7 +85,8 @@ Database::Database(const std::string& path) : path_(path) {
     if (journal_mode() != "wal") {
       auto st = prepare("PRAGMA journal_mode=WAL");
       const std::string mode = st.step() ? st.text(0) : "";
-      if (mode != "wal") throw StoreError("database " + path + ": cannot enable WAL mode (journal_mode is '" + mode + "')");
+      if (mode != "wal")
+        throw StoreError("database " + path + ": cannot enable WAL mode (journal_mode is '" + mode + "')");
     }
     // In WAL mode NORMAL never corrupts the file; a crash of the process loses nothing committed.
     exec("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON;");
@@ -88,7 +97,9 @@ Database::Database(const std::string& path) : path_(path) {
   }
 }
 
-Database::~Database() { sqlite3_close(db_); }
+Database::~Database() {
+  sqlite3_close(db_);
+}
 
 void Database::exec(std::string_view sql) {
   const std::string text(sql);
@@ -124,9 +135,10 @@ void Database::migrate() {
   // IMMEDIATE: two processes opening a new file at once migrate it once, one after the other.
   exec("BEGIN IMMEDIATE");
   try {
-    exec("CREATE TABLE IF NOT EXISTS schema_version ("
-         " version INTEGER PRIMARY KEY,"
-         " applied TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now')))");
+    exec(
+        "CREATE TABLE IF NOT EXISTS schema_version ("
+        " version INTEGER PRIMARY KEY,"
+        " applied TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now')))");
     const int current = schema_version();
     const int latest = latest_schema_version();
     if (current > latest)
@@ -144,6 +156,8 @@ void Database::migrate() {
   }
 }
 
-int latest_schema_version() { return migrations().empty() ? 0 : migrations().back().version; }
+int latest_schema_version() {
+  return migrations().empty() ? 0 : migrations().back().version;
+}
 
 }  // namespace bikestab::store

@@ -1,8 +1,8 @@
 #include "store/result_cache.h"
 
 #include <cctype>
-#include <chrono>
 #include <charconv>
+#include <chrono>
 #include <cstdio>
 
 #include "store/engine_version_data.h"
@@ -45,7 +45,9 @@ std::string escaped(std::string_view name) {
 
 }  // namespace
 
-std::string_view engine_version() { return BIKESTAB_ENGINE_VERSION; }
+std::string_view engine_version() {
+  return BIKESTAB_ENGINE_VERSION;
+}
 
 // Appends each piece (appending also avoids GCC 12's false -Wrestrict on "literal" + string).
 template <class... Pieces>

@@ -19,7 +19,9 @@ constexpr std::array<std::uint32_t, 64> kRound = {
     0x19a4c116, 0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a, 0x5b9cca4f, 0x682e6ff3,
     0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7, 0xc67178f2};
 
-constexpr std::uint32_t rotr(std::uint32_t x, int n) { return (x >> n) | (x << (32 - n)); }
+constexpr std::uint32_t rotr(std::uint32_t x, int n) {
+  return (x >> n) | (x << (32 - n));
+}
 
 // One 64-byte block into the state (section 6.2.2).
 void compress(std::array<std::uint32_t, 8>& H, const std::uint8_t* block) {
@@ -51,13 +53,12 @@ void compress(std::array<std::uint32_t, 8>& H, const std::uint8_t* block) {
 #if defined(__x86_64__)
 // The same compression with the SHA extensions of x86 (sha256rnds2 does two rounds; the state
 // lives as ABEF / CDGH), about ten times faster. Used only where CPUID reports them.
-__attribute__((target("sha,sse4.1"))) void compress_sha_ni(std::array<std::uint32_t, 8>& H,
-                                                              const std::uint8_t* block) {
+__attribute__((target("sha,sse4.1"))) void compress_sha_ni(std::array<std::uint32_t, 8>& H, const std::uint8_t* block) {
   const __m128i kBigEndian = _mm_set_epi64x(0x0c0d0e0f08090a0bULL, 0x0405060700010203ULL);
-  __m128i tmp = _mm_shuffle_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(&H[0])), 0xB1);  // CDAB
+  __m128i tmp = _mm_shuffle_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(&H[0])), 0xB1);     // CDAB
   __m128i state1 = _mm_shuffle_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(&H[4])), 0x1B);  // EFGH
-  __m128i state0 = _mm_alignr_epi8(tmp, state1, 8);     // ABEF
-  state1 = _mm_blend_epi16(state1, tmp, 0xF0);          // CDGH
+  __m128i state0 = _mm_alignr_epi8(tmp, state1, 8);                                                    // ABEF
+  state1 = _mm_blend_epi16(state1, tmp, 0xF0);                                                         // CDGH
   const __m128i abef = state0, cdgh = state1;
   __m128i w[4];  // W[4g-16 .. 4g-1], as four groups of four words
   for (int g = 0; g < 16; ++g) {
@@ -78,10 +79,10 @@ __attribute__((target("sha,sse4.1"))) void compress_sha_ni(std::array<std::uint3
   }
   state0 = _mm_add_epi32(state0, abef);
   state1 = _mm_add_epi32(state1, cdgh);
-  tmp = _mm_shuffle_epi32(state0, 0x1B);     // FEBA
-  state1 = _mm_shuffle_epi32(state1, 0xB1);  // DCHG
+  tmp = _mm_shuffle_epi32(state0, 0x1B);                                                    // FEBA
+  state1 = _mm_shuffle_epi32(state1, 0xB1);                                                 // DCHG
   _mm_storeu_si128(reinterpret_cast<__m128i*>(&H[0]), _mm_blend_epi16(tmp, state1, 0xF0));  // DCBA
-  _mm_storeu_si128(reinterpret_cast<__m128i*>(&H[4]), _mm_alignr_epi8(state1, tmp, 8));    // HGFE
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(&H[4]), _mm_alignr_epi8(state1, tmp, 8));     // HGFE
 }
 
 bool cpu_has_sha_ni() {

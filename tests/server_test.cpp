@@ -2,13 +2,13 @@
 // SQLite cache in a temporary directory, httplib::Client (and raw sockets for what a client
 // library will not send). Every route, every error class, cache hits, the CLI's numbers to the
 // last digit, and a database that survives kill -9 of the real `bikestab serve`.
+#include <arpa/inet.h>
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
 #include <signal.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
-#include <netinet/in.h>
-#include <arpa/inet.h>
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -150,7 +150,9 @@ std::string fresh(const std::string& kind, const std::string& preset) {
   return j.dump();
 }
 
-json benchmark_design(double c) { return {{"preset", "benchmark"}, {"overrides", {{"c", c}}}}; }
+json benchmark_design(double c) {
+  return {{"preset", "benchmark"}, {"overrides", {{"c", c}}}};
+}
 
 class ServerTest : public ::testing::Test {
  protected:
@@ -174,7 +176,9 @@ class ServerTest : public ::testing::Test {
     server.reset();
   }
 
-  httplib::Result post(const std::string& path, const std::string& body) { return client->Post(path.c_str(), body, kJson); }
+  httplib::Result post(const std::string& path, const std::string& body) {
+    return client->Post(path.c_str(), body, kJson);
+  }
   httplib::Result post(const std::string& path, const json& body) { return post(path, body.dump()); }
 
   // A 200 JSON answer (of a cached route whose X-Bikestab-Cache says `cache`, when given);
@@ -260,7 +264,8 @@ TEST_F(ServerTest, OneBicycleAndItsParameters) {
 }
 
 TEST_F(ServerTest, EigenvaluesEqualTheEngine) {
-  auto r = post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", "benchmark"}}}, {"speed", 5.0}, {"model", "closed-form"}});
+  auto r = post("/api/v1/eigenvalues",
+                json{{"bicycle", {{"preset", "benchmark"}}}, {"speed", 5.0}, {"model", "closed-form"}});
   ASSERT_TRUE(json_answer(r));
   EXPECT_FALSE(r->has_header("X-Bikestab-Cache"));  // computed every time, never cached
   json expected = to_json(eigen_at(canonical_matrices(find_preset("benchmark")->params), 5.0));
@@ -317,7 +322,8 @@ TEST_F(ServerTest, BandIsCachedAndEqualsAFreshComputation) {
   EXPECT_EQ(hit->body, miss->body);
 
   // The same bicycle spelt out as 26 numbers is the same cache entry.
-  auto spelt = post("/api/v1/band", json{{"bicycle", {{"parameters", params_to_json(find_preset("benchmark")->params)}}}});
+  auto spelt =
+      post("/api/v1/band", json{{"bicycle", {{"parameters", params_to_json(find_preset("benchmark")->params)}}}});
   ASSERT_TRUE(json_answer(spelt, "hit"));
   EXPECT_EQ(spelt->body, miss->body);
 
@@ -382,7 +388,8 @@ TEST_F(ServerTest, OpenApiDocumentsEveryRoute) {
   for (const Route& route : api_routes()) {
     std::string method(route.method);
     for (char& c : method) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    ASSERT_TRUE(doc.at("paths").contains(std::string(route.path))) << route.path << " is missing from the OpenAPI document";
+    ASSERT_TRUE(doc.at("paths").contains(std::string(route.path)))
+        << route.path << " is missing from the OpenAPI document";
     const json& op = doc["paths"][std::string(route.path)];
     ASSERT_TRUE(op.contains(method)) << route.method << " " << route.path << " is missing from the OpenAPI document";
     EXPECT_TRUE(op[method].contains("responses"));
@@ -422,9 +429,8 @@ TEST_F(ServerTest, DocumentedExamplesGiveTheDocumentedResponses) {
       placeholder.append(param["name"].get<std::string>()).append("}");
       path.replace(path.find(placeholder), placeholder.size(), param.at("example").get<std::string>());
     }
-    auto r = route.method == "GET"
-                 ? client->Get(path.c_str())
-                 : post(path, op.at("requestBody").at("content").at(kJson).at("example"));
+    auto r = route.method == "GET" ? client->Get(path.c_str())
+                                   : post(path, op.at("requestBody").at("content").at(kJson).at("example"));
     ASSERT_TRUE(r) << path;
     ASSERT_EQ(r->status, 200) << route.method << " " << path << ": " << r->body;
     EXPECT_EQ(r->get_header_value("Content-Type"), kJson);
@@ -507,7 +513,8 @@ TEST_F(ServerTest, OneLogLinePerRequest) {
 // ---- Errors ----
 
 TEST_F(ServerTest, MalformedJsonIs400) {
-  auto p = expect_problem(post("/api/v1/band", std::string(R"({"bicycle": {"preset": "benchmark"})")), 400, "malformed-json");
+  auto p = expect_problem(post("/api/v1/band", std::string(R"({"bicycle": {"preset": "benchmark"})")), 400,
+                          "malformed-json");
   EXPECT_NE(p.at("detail").get<std::string>().find("not valid JSON"), std::string::npos);
   expect_problem(post("/api/v1/eigenvalues", std::string("")), 400, "malformed-json");
   expect_problem(post("/api/v1/eigenvalues", std::string("{'bicycle': 1}")), 400, "malformed-json");
@@ -527,53 +534,56 @@ TEST_F(ServerTest, WrongTypesNameTheField) {
   expect_invalid(post("/api/v1/band", json{{"bicycle", {{"preset", "benchmark"}, {"overrides", {{"c", true}}}}}}),
                  {"bicycle.overrides.c"});
   expect_invalid(post("/api/v1/band", json::array({1, 2})), {"body"});
-  auto p = expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", "fast"}}), {"speeds"});
+  auto p = expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", "fast"}}),
+                          {"speeds"});
   EXPECT_EQ(p["errors"][0]["value"], "\"fast\"");
 }
 
 TEST_F(ServerTest, UnknownAndMissingFieldsAreNamed) {
-  auto p = expect_invalid(post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", "benchmark"}}}, {"speed", 5}, {"sped", 5}}),
-                          {"sped"});
+  auto p = expect_invalid(
+      post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", "benchmark"}}}, {"speed", 5}, {"sped", 5}}), {"sped"});
   EXPECT_NE(p["errors"][0]["message"].get<std::string>().find("unknown field"), std::string::npos);
   expect_invalid(post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", "benchmark"}}}}), {"speed"});
   expect_invalid(post("/api/v1/band", json::object()), {"bicycle"});
   expect_invalid(post("/api/v1/band", json{{"bicycle", {{"preset", "benchmark"}, {"overrides", {{"wheelbase", 1}}}}}}),
                  {"bicycle.overrides.wheelbase"});
   expect_invalid(post("/api/v1/band", json{{"bicycle", {{"preset", "no-such-bike"}}}}), {"bicycle.preset"});
-  expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", {{"from", 0}, {"to", 1}}}}),
-                 {"speeds.step"});
+  expect_invalid(
+      post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", {{"from", 0}, {"to", 1}}}}),
+      {"speeds.step"});
   // Several broken fields are reported together.
-  expect_invalid(post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", "benchmark"}, {"overrides", {{"mB", -1}}}}},
-                                                  {"speed", "x"},
-                                                  {"extra", 1}}),
-                 {"extra", "bicycle.overrides.mB", "speed"});
+  expect_invalid(
+      post("/api/v1/eigenvalues",
+           json{{"bicycle", {{"preset", "benchmark"}, {"overrides", {{"mB", -1}}}}}, {"speed", "x"}, {"extra", 1}}),
+      {"extra", "bicycle.overrides.mB", "speed"});
 }
 
 TEST_F(ServerTest, NonFiniteNumbersAreRefusedOnTheirField) {
-  auto overflow = expect_invalid(post("/api/v1/eigenvalues", std::string(R"({"bicycle": {"preset": "benchmark"}, "speed": 1e400})")),
-                                 {"speed"});
+  auto overflow = expect_invalid(
+      post("/api/v1/eigenvalues", std::string(R"({"bicycle": {"preset": "benchmark"}, "speed": 1e400})")), {"speed"});
   EXPECT_EQ(overflow["errors"][0]["value"], "1e400");
-  auto nan = expect_invalid(post("/api/v1/eigenvalues", std::string(R"({"bicycle": {"preset": "benchmark"}, "speed": NaN})")),
-                            {"speed"});
+  auto nan = expect_invalid(
+      post("/api/v1/eigenvalues", std::string(R"({"bicycle": {"preset": "benchmark"}, "speed": NaN})")), {"speed"});
   EXPECT_EQ(nan["errors"][0]["value"], "NaN");
   auto inf = expect_invalid(
       post("/api/v1/band", std::string(R"({"bicycle": {"preset": "benchmark", "overrides": {"c": -Infinity}}})")),
       {"bicycle.overrides.c"});
   EXPECT_EQ(inf["errors"][0]["value"], "-Infinity");
-  expect_invalid(post("/api/v1/sweep", std::string(R"({"bicycle": {"preset": "benchmark"}, "speeds": [1, 2, -1e999]})")),
-                 {"speeds[2]"});
+  expect_invalid(
+      post("/api/v1/sweep", std::string(R"({"bicycle": {"preset": "benchmark"}, "speeds": [1, 2, -1e999]})")),
+      {"speeds[2]"});
 }
 
 TEST_F(ServerTest, UnrealisableBicyclesAreRefusedWithTheRule) {
-  auto p = expect_invalid(post("/api/v1/band", json{{"bicycle", {{"preset", "benchmark"}, {"overrides", {{"mB", 0}}}}}}),
-                          {"bicycle.overrides.mB"});
+  auto p =
+      expect_invalid(post("/api/v1/band", json{{"bicycle", {{"preset", "benchmark"}, {"overrides", {{"mB", 0}}}}}}),
+                     {"bicycle.overrides.mB"});
   EXPECT_EQ(p["errors"][0]["value"], "0");
   EXPECT_EQ(p["errors"][0]["message"], "must be > 0");
   json params = params_to_json(find_preset("benchmark")->params);
   params["zB"] = 0.5;  // mass centre below the ground
   params.erase("IFyy");
-  expect_invalid(post("/api/v1/matrices", json{{"bicycle", {{"parameters", params}}}}),
-                 {"bicycle.parameters.IFyy"});
+  expect_invalid(post("/api/v1/matrices", json{{"bicycle", {{"parameters", params}}}}), {"bicycle.parameters.IFyy"});
   params["IFyy"] = 0.28;
   expect_invalid(post("/api/v1/matrices", json{{"bicycle", {{"parameters", params}}}}), {"bicycle.parameters.zB"});
   // A rule broken by the combination of an override and the preset's own numbers.
@@ -584,26 +594,32 @@ TEST_F(ServerTest, UnrealisableBicyclesAreRefusedWithTheRule) {
 }
 
 TEST_F(ServerTest, OutOfRangeSpeedsAreRefused) {
-  auto p = expect_invalid(post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", "benchmark"}}}, {"speed", -0.5}}), {"speed"});
+  auto p = expect_invalid(post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", "benchmark"}}}, {"speed", -0.5}}),
+                          {"speed"});
   EXPECT_EQ(p["errors"][0]["value"], "-0.5");
-  expect_invalid(post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", "benchmark"}}}, {"speed", kMaxSpeed * 1.5}}), {"speed"});
-  expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", {{"from", 0}, {"to", 101}, {"step", 1}}}}),
+  expect_invalid(post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", "benchmark"}}}, {"speed", kMaxSpeed * 1.5}}),
+                 {"speed"});
+  expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}},
+                                            {"speeds", {{"from", 0}, {"to", 101}, {"step", 1}}}}),
                  {"speeds.to"});
-  expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", {{"from", 5}, {"to", 1}, {"step", 1}}}}),
+  expect_invalid(post("/api/v1/sweep",
+                      json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", {{"from", 5}, {"to", 1}, {"step", 1}}}}),
                  {"speeds.to"});
-  expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", {{"from", 0}, {"to", 1}, {"step", 0}}}}),
+  expect_invalid(post("/api/v1/sweep",
+                      json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", {{"from", 0}, {"to", 1}, {"step", 0}}}}),
                  {"speeds.step"});
 }
 
 TEST_F(ServerTest, OversizedSweepsAreRefusedBeforeAnyWork) {
-  auto p = expect_invalid(
-      post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", {{"from", 0}, {"to", 100}, {"step", 1e-12}}}}),
-      {"speeds.step"});
+  auto p = expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}},
+                                                     {"speeds", {{"from", 0}, {"to", 100}, {"step", 1e-12}}}}),
+                          {"speeds.step"});
   EXPECT_NE(p["errors"][0]["message"].get<std::string>().find("at most 5000"), std::string::npos);
   expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}},
                                             {"speeds", std::vector<double>(kMaxSweepSpeeds + 1, 1.0)}}),
                  {"speeds"});
-  expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", json::array()}}), {"speeds"});
+  expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", json::array()}}),
+                 {"speeds"});
   // The largest sweep allowed goes through.
   auto ok = post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}},
                                        {"speeds", {{"from", 0}, {"to", 99.98}, {"step", 0.02}}}});
@@ -617,8 +633,9 @@ TEST_F(ServerTest, OversizedBodiesAre413) {
   auto p = expect_problem(post("/api/v1/band", big), 413, "payload-too-large");
   EXPECT_NE(p.at("detail").get<std::string>().find(std::to_string(kMaxBodyBytes)), std::string::npos);
   // Sent in chunks (no Content-Length), the limit holds too.
-  std::string chunked = "POST /api/v1/band HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
-                        "Transfer-Encoding: chunked\r\nConnection: close\r\n\r\n";
+  std::string chunked =
+      "POST /api/v1/band HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
+      "Transfer-Encoding: chunked\r\nConnection: close\r\n\r\n";
   const std::string piece(60000, ' ');
   for (int i = 0; i < 6; ++i) chunked += "ea60\r\n" + piece + "\r\n";
   chunked += "0\r\n\r\n";
@@ -632,10 +649,11 @@ TEST_F(ServerTest, ChunkedBodiesWithinTheLimitWork) {
   const std::string body = json{{"bicycle", {{"preset", "benchmark"}}}}.dump();
   char size[16];
   std::snprintf(size, sizeof size, "%zx", body.size());
-  const std::string raw = raw_request(server->port(), "POST /api/v1/matrices HTTP/1.1\r\nHost: 127.0.0.1\r\n"
-                                                      "Content-Type: application/json\r\nTransfer-Encoding: chunked\r\n"
-                                                      "Connection: close\r\n\r\n" +
-                                                          std::string(size) + "\r\n" + body + "\r\n0\r\n\r\n");
+  const std::string raw = raw_request(server->port(),
+                                      "POST /api/v1/matrices HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+                                      "Content-Type: application/json\r\nTransfer-Encoding: chunked\r\n"
+                                      "Connection: close\r\n\r\n" +
+                                          std::string(size) + "\r\n" + body + "\r\n0\r\n\r\n");
   EXPECT_EQ(raw_status(raw), 200) << raw.substr(0, 300);
   EXPECT_EQ(raw_body(raw), fresh("matrices", "benchmark"));
 }
@@ -644,13 +662,15 @@ TEST_F(ServerTest, NonJsonContentTypeIs415) {
   auto r = client->Post("/api/v1/band", R"({"bicycle": {"preset": "benchmark"}})", "text/plain");
   auto p = expect_problem(r, 415, "unsupported-media-type");
   EXPECT_NE(p.at("detail").get<std::string>().find("text/plain"), std::string::npos);
-  auto charset = client->Post("/api/v1/band", R"({"bicycle": {"preset": "benchmark"}})", "application/json; charset=utf-8");
+  auto charset =
+      client->Post("/api/v1/band", R"({"bicycle": {"preset": "benchmark"}})", "application/json; charset=utf-8");
   ASSERT_TRUE(charset);
   EXPECT_EQ(charset->status, 200);
 }
 
 TEST_F(ServerTest, UnknownRoutesAre404) {
-  for (const char* path : {"/api/v1/nothing", "/api/v2/health", "/api/v1/health/", "/api/v1/bicycles/benchmark/extra"}) {
+  for (const char* path :
+       {"/api/v1/nothing", "/api/v2/health", "/api/v1/health/", "/api/v1/bicycles/benchmark/extra"}) {
     auto p = expect_problem(client->Get(path), 404, "not-found");
     EXPECT_EQ(p.at("instance"), path);
   }
@@ -677,10 +697,10 @@ TEST_F(ServerTest, WrongMethodsAre405WithAllow) {
 }
 
 TEST_F(ServerTest, GarbageOnTheWireGetsAProblemAndTheServerKeepsServing) {
-  for (const std::string& bytes : {std::string("TRACE /api/v1/health HTTP/1.1\r\nHost: x\r\n\r\n"),
-                                  std::string("NONSENSE\r\n\r\n"),
-                                  std::string("GET /" + std::string(20000, 'a') + " HTTP/1.1\r\nHost: x\r\n\r\n"),
-                                  std::string("\x16\x03\x01\x02\x00\x01\x00\x01\xfc\x03\x03\r\n\r\n", 15)}) {
+  for (const std::string& bytes :
+       {std::string("TRACE /api/v1/health HTTP/1.1\r\nHost: x\r\n\r\n"), std::string("NONSENSE\r\n\r\n"),
+        std::string("GET /" + std::string(20000, 'a') + " HTTP/1.1\r\nHost: x\r\n\r\n"),
+        std::string("\x16\x03\x01\x02\x00\x01\x00\x01\xfc\x03\x03\r\n\r\n", 15)}) {
     const std::string raw = raw_request(server->port(), bytes);
     if (!raw.empty()) {
       EXPECT_GE(raw_status(raw), 400) << raw.substr(0, 200);
@@ -708,7 +728,7 @@ TEST_F(ServerTest, ConcurrentClientsGetTheirOwnAnswers) {
         const Sensitivities s = band_sensitivities(p, band);
         json expected = to_json(band, &s);
         expected["model"] = "closed-form";
-  expected["parametrisation"] = "benchmark";
+        expected["parametrisation"] = "benchmark";
         if (!r || r->status != 200 || r->body != expected.dump()) ++wrong;
       }
     });
@@ -774,7 +794,8 @@ TEST(ServeProcess, DatabaseSurvivesKillMinus9) {
   std::atomic<bool> stop{false};
   std::thread writer([&] {
     httplib::Client w("127.0.0.1", c.port);
-    for (int i = 0; !stop; ++i) w.Post("/api/v1/band", json{{"bicycle", benchmark_design(0.2 + 1e-6 * i)}}.dump(), kJson);
+    for (int i = 0; !stop; ++i)
+      w.Post("/api/v1/band", json{{"bicycle", benchmark_design(0.2 + 1e-6 * i)}}.dump(), kJson);
   });
   eventually([&] { return rows(db) > kFirst + 20; });
   ASSERT_EQ(kill(c.pid, SIGKILL), 0);

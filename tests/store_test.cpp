@@ -16,7 +16,6 @@
 namespace bikestab::store {
 namespace {
 
-
 using test::TempDir;
 
 Bike benchmark() {
@@ -123,7 +122,9 @@ TEST(Database, RefusesASchemaNewerThanThisBuild) {
   TempDir dir;
   {
     Database db(dir.file("a.db"));
-    db.prepare("INSERT INTO schema_version(version) VALUES (?)").bind(1, std::int64_t{latest_schema_version() + 1}).step();
+    db.prepare("INSERT INTO schema_version(version) VALUES (?)")
+        .bind(1, std::int64_t{latest_schema_version() + 1})
+        .step();
   }
   try {
     Database db(dir.file("a.db"));
@@ -160,7 +161,7 @@ TEST(ResultKey, NamesEverythingTheResultDependsOn) {
   EXPECT_NE(k.canonical.find("\nkind band\n"), std::string::npos);
   EXPECT_NE(k.canonical.find("\nmodel closed-form\n"), std::string::npos);
   EXPECT_NE(k.canonical.find("\nlam 0.31415926535897931\n"), std::string::npos) << k.canonical;  // %.17g
-  EXPECT_EQ(result_key("band", b, Model::closed_form).canonical, k.canonical);  // deterministic
+  EXPECT_EQ(result_key("band", b, Model::closed_form).canonical, k.canonical);                   // deterministic
 
   EXPECT_NE(result_key("matrices", b, Model::closed_form).hash, k.hash);
   EXPECT_NE(result_key("band", b, Model::multibody).hash, k.hash);
