@@ -485,18 +485,21 @@ TEST_F(ServerTest, OneLogLinePerRequest) {
   ASSERT_TRUE(client->Get("/api/v1/health"));
   ASSERT_TRUE(post("/api/v1/band", json{{"bicycle", {{"preset", "benchmark"}}}}));
   ASSERT_TRUE(client->Get("/nowhere"));
-  ASSERT_TRUE(eventually([&] {
+  // Request lines (events such as a studies queue have no "method"), found by path: each is
+  // written once its response is sent, not necessarily in order.
+  auto requests = [&] {
+    std::vector<json> lines;
     std::lock_guard lock(log_mutex);
-    return log_lines.size() >= 3;
-  }));
-  std::lock_guard lock(log_mutex);
-  ASSERT_EQ(log_lines.size(), 3u);
-  // Lines are written once each response is sent: find them by path, not by order.
+    for (const auto& line : log_lines)
+      if (json j = json::parse(line); j.contains("method")) lines.push_back(std::move(j));
+    return lines;
+  };
+  ASSERT_TRUE(eventually([&] { return requests().size() >= 3; }));
+  const auto lines = requests();
+  ASSERT_EQ(lines.size(), 3u);  // one per request, no more
   std::map<std::string, json> by_path;
-  for (const auto& line : log_lines) {
-    const json j = json::parse(line);
-    by_path[j.at("path")] = j;
-  }
+  for (const auto& j : lines) by_path[j.at("path")] = j;
+  ASSERT_EQ(by_path.size(), 3u);
   const json& health = by_path["/api/v1/health"];
   EXPECT_EQ(health.at("method"), "GET");
   EXPECT_EQ(health.at("status"), 200);
