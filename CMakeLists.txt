@@ -52,3 +52,7 @@ if(BIKESTAB_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+
+# The web page and its browser tests (after enable_testing, which they need); its CMake files
+# go to web-build/, so that web/ holds only what `bikestab serve` serves.
+add_subdirectory(web web-build)

@@ -15,6 +15,12 @@ packages=(
   libgtest-dev           # GoogleTest
   libbenchmark-dev       # Google Benchmark
 )
+# The web page (web/) and its browser tests (tests/web/): headless chromium, and node + npm
+# for `npm ci` unless a node is already on PATH (Debian 12's nodejs is 18, which is enough).
+packages+=(chromium)
+if ! command -v node >/dev/null 2>&1; then
+  packages+=(nodejs npm)
+fi
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(wrk hyperfine)
 fi
