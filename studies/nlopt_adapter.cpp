@@ -15,10 +15,11 @@ std::optional<nlopt_algorithm> algorithm_of(std::string_view name) {
   std::string n;
   for (const char ch : name) n += static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
   if (n.rfind("NLOPT_", 0) == 0) n.erase(0, 6);
-  if (n.empty()) return std::nullopt;
-  const nlopt_algorithm a = nlopt_algorithm_from_string(n.c_str());
-  if (a < 0 || a >= NLOPT_NUM_ALGORITHMS) return std::nullopt;
-  return a;
+  // By NLopt's own names (nlopt_algorithm_from_string answers -1, not an enumerator, when it
+  // knows no such name).
+  for (int a = 0; a < NLOPT_NUM_ALGORITHMS; ++a)
+    if (n == nlopt_algorithm_to_string(static_cast<nlopt_algorithm>(a))) return static_cast<nlopt_algorithm>(a);
+  return std::nullopt;
 }
 
 std::string name_of(nlopt_algorithm a) {
