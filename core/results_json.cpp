@@ -18,13 +18,16 @@ json optional(const std::optional<T>& x) {
   return x ? json(*x) : json(nullptr);
 }
 
+// x + 0.0 turns a negative zero into +0, which reads better and compares equal.
+double tidy(double x) { return x + 0.0; }
+
 json component(std::complex<double> z) {
-  return {{"re", z.real()}, {"im", z.imag()}, {"amplitude", std::abs(z)}, {"phase", std::arg(z)}};
+  return {{"re", tidy(z.real())}, {"im", tidy(z.imag())}, {"amplitude", std::abs(z)}, {"phase", tidy(std::arg(z))}};
 }
 
 json gradient(const Gradient& g) {
   json out = json::object();
-  for (std::size_t i = 0; i < Params::kCount; ++i) out[std::string(kParamNames[i])] = g[i];
+  for (std::size_t i = 0; i < Params::kCount; ++i) out[std::string(kParamNames[i])] = tidy(g[i]);
   return out;
 }
 
