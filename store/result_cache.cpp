@@ -78,6 +78,7 @@ CacheKey result_key(std::string_view kind, const Bike& bike, Model model, std::s
 struct ResultCache::Entry {
   CacheKey key;
   std::string result;
+  std::size_t bytes() const { return result.size() + key.canonical.size() + sizeof(Entry); }
 };
 
 struct ResultCache::Reader {
@@ -125,14 +126,36 @@ void ResultCache::release_reader(std::unique_ptr<Reader> r) {
   readers_.push_back(std::move(r));
 }
 
+void ResultCache::remember(std::shared_ptr<const Entry> e) {
+  // Called with mutex_ held.
+  if (auto it = by_hash_.find(e->key.hash); it != by_hash_.end()) {
+    recent_bytes_ -= (*it->second)->bytes();
+    recent_.erase(it->second);
+    by_hash_.erase(it);
+  }
+  recent_bytes_ += e->bytes();
+  recent_.push_front(std::move(e));
+  by_hash_[recent_.front()->key.hash] = recent_.begin();
+  while (recent_bytes_ > kMemoryBytes && recent_.size() > 1) {
+    recent_bytes_ -= recent_.back()->bytes();
+    by_hash_.erase(recent_.back()->key.hash);
+    recent_.pop_back();
+  }
+}
+
 std::optional<std::string> ResultCache::find(const CacheKey& key) {
+  std::shared_ptr<const Entry> hit;
   {
     std::lock_guard lock(mutex_);
-    if (auto it = pending_.find(key.hash); it != pending_.end() && it->second->key.canonical == key.canonical) {
+    if (auto it = by_hash_.find(key.hash); it != by_hash_.end() && (*it->second)->key.canonical == key.canonical) {
+      recent_.splice(recent_.begin(), recent_, it->second);
+      hit = recent_.front();
       ++stats_.hits;
-      return it->second->result;
+      ++stats_.memory_hits;
     }
   }
+  if (hit) return hit->result;  // copied outside the lock
+
   auto reader = acquire_reader();
   std::optional<std::string> out;
   try {
@@ -146,7 +169,12 @@ std::optional<std::string> ResultCache::find(const CacheKey& key) {
   }
   release_reader(std::move(reader));
   std::lock_guard lock(mutex_);
-  ++(out ? stats_.hits : stats_.misses);
+  if (out) {
+    ++stats_.hits;
+    remember(std::make_shared<const Entry>(Entry{key, *out}));
+  } else {
+    ++stats_.misses;
+  }
   return out;
 }
 
@@ -155,7 +183,7 @@ void ResultCache::put(const CacheKey& key, std::string result) {
   {
     std::unique_lock lock(mutex_);
     progress_cv_.wait(lock, [&] { return queue_.size() < kMaxQueued || stopping_; });
-    pending_[key.hash] = entry;
+    remember(entry);
     queue_.push_back(std::move(entry));
     ++enqueued_;
     if (queue_.size() != 1 && queue_.size() != kMaxBatch) return;  // the writer is awake or waiting out its delay
@@ -192,7 +220,7 @@ void ResultCache::write_loop() {
       std::unique_lock lock(mutex_);
       queued_cv_.wait(lock, [&] { return !queue_.empty() || stopping_; });
       // Let a batch gather: one transaction (and one wake-up) for many results. Queued results
-      // are visible to find() meanwhile; flush() and shutdown cut the wait short.
+      // are in the memory tier meanwhile; flush() and shutdown cut the wait short.
       queued_cv_.wait_for(lock, kBatchDelay,
                           [&] { return stopping_ || flush_waiters_ > 0 || queue_.size() >= kMaxBatch; });
       if (queue_.empty()) return;  // stopping, nothing left
@@ -219,8 +247,6 @@ void ResultCache::write_loop() {
     }
     {
       std::lock_guard lock(mutex_);
-      for (const auto& e : batch)
-        if (auto it = pending_.find(e->key.hash); it != pending_.end() && it->second == e) pending_.erase(it);
       done_ += batch.size();
       if (error.empty()) {
         stats_.committed += static_cast<std::int64_t>(batch.size());

@@ -4,14 +4,18 @@
 // %.17g) and, for sweeps, the speeds. The canonical text is stored beside the result and
 // compared on lookup, so a hash collision is a miss, never a wrong answer.
 //
-// Thread-safe. Lookups use a pool of read connections (WAL: readers never block the writer).
-// put() returns at once: one writer thread commits what is queued in batches (one transaction
-// per batch, at most 5 ms after its first result); a queued result is already visible to find().
-// A crash of the process loses at most the results of that last batch, never the file.
+// Thread-safe, in two tiers. The most recently used results (up to kMemoryBytes) are kept in
+// memory: a hit there takes no SQLite read transaction, which costs syscalls and serialises
+// threads on SQLite's file locks. Other lookups read the database through a pool of read
+// connections (WAL: readers never block the writer). put() returns at once: the result is in
+// memory for find(), and one writer thread commits what is queued in batches (one transaction
+// per batch, at most 5 ms after its first result). A crash of the process loses at most the
+// results of that last batch, never the file.
 #pragma once
 
 #include <condition_variable>
 #include <cstdint>
+#include <list>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -44,8 +48,12 @@ CacheKey result_key(std::string_view kind, const Bike& bike, Model model, std::s
 
 class ResultCache {
  public:
+  // Memory kept for recent results (their text and canonical key).
+  static constexpr std::size_t kMemoryBytes = 64 << 20;
+
   struct Stats {
     std::int64_t hits = 0, misses = 0;
+    std::int64_t memory_hits = 0;   // of the hits, those served from memory
     std::int64_t committed = 0;     // results written by this instance
     std::int64_t write_errors = 0;  // results lost because a batch failed to commit
     std::string last_error;
@@ -71,7 +79,10 @@ class ResultCache {
  private:
   struct Entry;
   struct Reader;
+  using Lru = std::list<std::shared_ptr<const Entry>>;  // most recent first
   void write_loop();
+  // Makes `e` the most recent entry of the memory tier, dropping the least recent over budget.
+  void remember(std::shared_ptr<const Entry> e);
   std::unique_ptr<Reader> acquire_reader();
   void release_reader(std::unique_ptr<Reader> r);
 
@@ -79,8 +90,10 @@ class ResultCache {
   mutable std::mutex mutex_;
   std::condition_variable queued_cv_;    // the writer waits for work
   std::condition_variable progress_cv_;  // flush() and full queues wait for the writer
-  std::unordered_map<std::string, std::shared_ptr<const Entry>> pending_;  // by hash
-  std::vector<std::shared_ptr<const Entry>> queue_;
+  Lru recent_;
+  std::unordered_map<std::string, Lru::iterator> by_hash_;  // into recent_
+  std::size_t recent_bytes_ = 0;
+  std::vector<std::shared_ptr<const Entry>> queue_;  // waiting for the writer
   std::uint64_t enqueued_ = 0, done_ = 0;
   int flush_waiters_ = 0;
   bool stopping_ = false;

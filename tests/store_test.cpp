@@ -253,6 +253,43 @@ TEST(ResultCache, DropsResultsOfOtherEngineVersionsOnOpen) {
   EXPECT_EQ(cache.committed_rows(), 0);
 }
 
+TEST(ResultCache, RecentResultsAreServedFromMemoryAndMemoryIsBounded) {
+  TempDir dir;
+  const CacheKey first = result_key("band", benchmark(), Model::closed_form);
+  store_committed(dir.file("c.db"), first, "first");
+  ResultCache cache(dir.file("c.db"));
+  EXPECT_EQ(cache.find(first).value_or(""), "first");  // from the database ...
+  EXPECT_EQ(cache.find(first).value_or(""), "first");  // ... then from memory
+  EXPECT_EQ(cache.stats().hits, 2);
+  EXPECT_EQ(cache.stats().memory_hits, 1);
+
+  // Push `first` out of memory with newer results: it is still found, in the database.
+  const std::string big(1 << 20, 'x');
+  const std::size_t n = ResultCache::kMemoryBytes / big.size() + 2;
+  for (std::size_t i = 0; i < n; ++i) {
+    Bike b = benchmark();
+    b.params.c = 0.1 + 1e-3 * static_cast<double>(i);
+    cache.put(result_key("band", b, Model::closed_form), big);
+  }
+  cache.flush();
+  const auto before = cache.stats().memory_hits;
+  EXPECT_EQ(cache.find(first).value_or(""), "first");
+  EXPECT_EQ(cache.stats().memory_hits, before);
+}
+
+TEST(ResultCache, AnotherTextUnderTheSameHashIsAMissInMemoryToo) {
+  TempDir dir;
+  ResultCache cache(dir.file("c.db"));
+  const CacheKey k = result_key("band", benchmark(), Model::closed_form);
+  cache.put(k, "{}");
+  CacheKey forged = k;
+  forged.canonical += "x";
+  EXPECT_FALSE(cache.find(forged));
+  cache.flush();
+  EXPECT_FALSE(cache.find(forged));
+  EXPECT_EQ(cache.find(k).value_or(""), "{}");
+}
+
 TEST(ResultCache, ManyThreadsWriteAndReadConsistently) {
   TempDir dir;
   ResultCache cache(dir.file("c.db"));
