@@ -17,6 +17,22 @@ constexpr std::size_t kMaxQueued = 4096;
 // A batch is committed when it holds kMaxBatch results or kBatchDelay after its first one.
 constexpr std::size_t kMaxBatch = 256;
 constexpr std::chrono::milliseconds kBatchDelay{5};
+// How often the checkpoint thread copies committed results from the WAL into the database.
+constexpr std::chrono::milliseconds kCheckpointInterval{250};
+// The filter is sized for 4x the rows found on open (at least 2^20), 16 bits and 8 probes per
+// hash: 0.06 % false positives at that size, growing gracefully beyond it until the next open.
+constexpr std::size_t kFilterBitsPerRow = 16;
+constexpr int kFilterProbes = 8;
+
+// Two 64-bit numbers from the hexadecimal SHA-256 (uniform already) for double hashing.
+std::pair<std::uint64_t, std::uint64_t> filter_seeds(std::string_view hex) {
+  std::uint64_t a = 0, b = 0;
+  for (std::size_t i = 0; i < 16 && i < hex.size(); ++i)
+    a = a << 4 | static_cast<std::uint64_t>(hex[i] <= '9' ? hex[i] - '0' : hex[i] - 'a' + 10);
+  for (std::size_t i = 16; i < 32 && i < hex.size(); ++i)
+    b = b << 4 | static_cast<std::uint64_t>(hex[i] <= '9' ? hex[i] - '0' : hex[i] - 'a' + 10);
+  return {a, b | 1};
+}
 
 // %.17g: the shortest form that is exact for every double (to_chars with a precision is
 // specified to print what printf does, and is several times faster).
@@ -94,10 +110,20 @@ ResultCache::ResultCache(const std::string& path)
       insert_(writer_db_.prepare(
           "INSERT INTO results(hash, kind, model, engine, canonical, result) VALUES (?, ?, ?, ?, ?, ?) "
           "ON CONFLICT(hash) DO UPDATE SET kind = excluded.kind, model = excluded.model, engine = excluded.engine, "
-          "canonical = excluded.canonical, result = excluded.result, created = excluded.created")) {
+          "canonical = excluded.canonical, result = excluded.result, created = excluded.created")),
+      checkpoint_db_(path) {
   writer_db_.prepare("DELETE FROM results WHERE engine <> ?").bind(1, engine_version()).step();
+  auto count = writer_db_.prepare("SELECT count(*) FROM results");
+  const auto rows = static_cast<std::size_t>(count.step() ? count.integer(0) : 0);
+  std::size_t bits = std::size_t{1} << 26;  // 2^20 rows
+  while (bits < 4 * rows * kFilterBitsPerRow) bits <<= 1;
+  filter_.assign(bits / 64, 0);
+  filter_mask_ = bits - 1;
+  for (auto all = writer_db_.prepare("SELECT hash FROM results"); all.step();) filter_add(all.text(0));
   readers_.push_back(std::make_unique<Reader>(path));
+  writer_db_.exec("PRAGMA wal_autocheckpoint = 0");  // checkpoint_loop() does it
   writer_ = std::thread([this] { write_loop(); });
+  checkpointer_ = std::thread([this] { checkpoint_loop(); });
 }
 
 ResultCache::~ResultCache() {
@@ -106,7 +132,9 @@ ResultCache::~ResultCache() {
     stopping_ = true;
   }
   queued_cv_.notify_all();
+  checkpoint_cv_.notify_all();
   writer_.join();
+  checkpointer_.join();
 }
 
 std::unique_ptr<ResultCache::Reader> ResultCache::acquire_reader() {
@@ -143,6 +171,23 @@ void ResultCache::remember(std::shared_ptr<const Entry> e) {
   }
 }
 
+void ResultCache::filter_add(std::string_view hash) {
+  const auto [a, b] = filter_seeds(hash);
+  for (int i = 0; i < kFilterProbes; ++i) {
+    const std::uint64_t bit = (a + static_cast<std::uint64_t>(i) * b) & filter_mask_;
+    filter_[bit / 64] |= std::uint64_t{1} << (bit % 64);
+  }
+}
+
+bool ResultCache::filter_may_contain(std::string_view hash) const {
+  const auto [a, b] = filter_seeds(hash);
+  for (int i = 0; i < kFilterProbes; ++i) {
+    const std::uint64_t bit = (a + static_cast<std::uint64_t>(i) * b) & filter_mask_;
+    if (!(filter_[bit / 64] >> (bit % 64) & 1)) return false;
+  }
+  return true;
+}
+
 std::optional<std::string> ResultCache::find(const CacheKey& key) {
   std::shared_ptr<const Entry> hit;
   {
@@ -152,6 +197,10 @@ std::optional<std::string> ResultCache::find(const CacheKey& key) {
       hit = recent_.front();
       ++stats_.hits;
       ++stats_.memory_hits;
+    } else if (!filter_may_contain(key.hash)) {
+      ++stats_.misses;
+      ++stats_.filtered;
+      return std::nullopt;
     }
   }
   if (hit) return hit->result;  // copied outside the lock
@@ -184,6 +233,7 @@ void ResultCache::put(const CacheKey& key, std::string result) {
     std::unique_lock lock(mutex_);
     progress_cv_.wait(lock, [&] { return queue_.size() < kMaxQueued || stopping_; });
     remember(entry);
+    filter_add(key.hash);
     queue_.push_back(std::move(entry));
     ++enqueued_;
     if (queue_.size() != 1 && queue_.size() != kMaxBatch) return;  // the writer is awake or waiting out its delay
@@ -248,6 +298,7 @@ void ResultCache::write_loop() {
     {
       std::lock_guard lock(mutex_);
       done_ += batch.size();
+      commits_since_checkpoint_ = commits_since_checkpoint_ || error.empty();
       if (error.empty()) {
         stats_.committed += static_cast<std::int64_t>(batch.size());
       } else {
@@ -256,6 +307,25 @@ void ResultCache::write_loop() {
       }
     }
     progress_cv_.notify_all();
+  }
+}
+
+void ResultCache::checkpoint_loop() {
+  for (;;) {
+    {
+      std::unique_lock lock(mutex_);
+      checkpoint_cv_.wait_for(lock, kCheckpointInterval, [&] { return stopping_; });
+      if (stopping_) return;  // closing the last connection checkpoints what is left
+      if (!commits_since_checkpoint_) continue;
+      commits_since_checkpoint_ = false;
+    }
+    try {
+      // PASSIVE: copies what no reader still needs, never blocks the writer or the readers.
+      checkpoint_db_.exec("PRAGMA wal_checkpoint(PASSIVE)");
+    } catch (const std::exception& e) {
+      std::lock_guard lock(mutex_);
+      stats_.last_error = e.what();  // the next interval tries again
+    }
   }
 }
 

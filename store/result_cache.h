@@ -7,10 +7,14 @@
 // Thread-safe, in two tiers. The most recently used results (up to kMemoryBytes) are kept in
 // memory: a hit there takes no SQLite read transaction, which costs syscalls and serialises
 // threads on SQLite's file locks. Other lookups read the database through a pool of read
-// connections (WAL: readers never block the writer). put() returns at once: the result is in
+// connections (WAL: readers never block the writer), unless a Bloom filter of the hashes in the
+// database (built on open, extended by every put) says the key cannot be there: most misses
+// touch no SQLite either. Rows another process adds after the open are not in the filter: they
+// are recomputed, never answered wrongly. put() returns at once: the result is in
 // memory for find(), and one writer thread commits what is queued in batches (one transaction
-// per batch, at most 5 ms after its first result). A crash of the process loses at most the
-// results of that last batch, never the file.
+// per batch, at most 5 ms after its first result). WAL checkpoints (the copy into the database
+// file, and its fsync) run on a thread of their own, so the writer never waits for the disk. A
+// crash of the process loses at most the results of that last batch, never the file.
 #pragma once
 
 #include <condition_variable>
@@ -54,6 +58,7 @@ class ResultCache {
   struct Stats {
     std::int64_t hits = 0, misses = 0;
     std::int64_t memory_hits = 0;   // of the hits, those served from memory
+    std::int64_t filtered = 0;      // of the misses, those the filter answered without SQLite
     std::int64_t committed = 0;     // results written by this instance
     std::int64_t write_errors = 0;  // results lost because a batch failed to commit
     std::string last_error;
@@ -81,8 +86,11 @@ class ResultCache {
   struct Reader;
   using Lru = std::list<std::shared_ptr<const Entry>>;  // most recent first
   void write_loop();
+  void checkpoint_loop();
   // Makes `e` the most recent entry of the memory tier, dropping the least recent over budget.
   void remember(std::shared_ptr<const Entry> e);
+  void filter_add(std::string_view hash);
+  bool filter_may_contain(std::string_view hash) const;
   std::unique_ptr<Reader> acquire_reader();
   void release_reader(std::unique_ptr<Reader> r);
 
@@ -93,6 +101,8 @@ class ResultCache {
   Lru recent_;
   std::unordered_map<std::string, Lru::iterator> by_hash_;  // into recent_
   std::size_t recent_bytes_ = 0;
+  std::vector<std::uint64_t> filter_;                // Bloom filter of the hashes in the database
+  std::uint64_t filter_mask_ = 0;                    // bits - 1 (a power of two)
   std::vector<std::shared_ptr<const Entry>> queue_;  // waiting for the writer
   std::uint64_t enqueued_ = 0, done_ = 0;
   int flush_waiters_ = 0;
@@ -102,6 +112,10 @@ class ResultCache {
   Database writer_db_;  // used by the writer thread only
   Statement insert_;
   std::thread writer_;
+  Database checkpoint_db_;  // used by the checkpoint thread only
+  bool commits_since_checkpoint_ = false;
+  std::condition_variable checkpoint_cv_;
+  std::thread checkpointer_;
 };
 
 }  // namespace bikestab::store

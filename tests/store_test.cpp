@@ -277,6 +277,19 @@ TEST(ResultCache, RecentResultsAreServedFromMemoryAndMemoryIsBounded) {
   EXPECT_EQ(cache.stats().memory_hits, before);
 }
 
+TEST(ResultCache, KeysNeverStoredMissWithoutReadingTheDatabase) {
+  TempDir dir;
+  const CacheKey stored = result_key("band", benchmark(), Model::closed_form);
+  store_committed(dir.file("c.db"), stored, "stored");
+  ResultCache cache(dir.file("c.db"));
+  Bike other = benchmark();
+  other.params.c = 0.5;
+  EXPECT_FALSE(cache.find(result_key("band", other, Model::closed_form)));
+  EXPECT_EQ(cache.stats().filtered, 1);                  // answered by the filter
+  EXPECT_EQ(cache.find(stored).value_or(""), "stored");  // a row present on open passes it
+  EXPECT_EQ(cache.stats().filtered, 1);
+}
+
 TEST(ResultCache, AnotherTextUnderTheSameHashIsAMissInMemoryToo) {
   TempDir dir;
   ResultCache cache(dir.file("c.db"));
