@@ -77,6 +77,19 @@ void BM_BareBand(benchmark::State& state) {
 }
 BENCHMARK(BM_BareBand)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The same with core's validation of each design first (core's pipeline for one design: check,
+// then the band).
+void BM_CheckAndBand(benchmark::State& state) {
+  const auto designs = visited_designs(parse_study_spec(optimisation(kEvaluations)));
+  for (auto _ : state)
+    for (const Params& p : designs) {
+      benchmark::DoNotOptimize(check(p));
+      benchmark::DoNotOptimize(stability_band(canonical_matrices(p)));
+    }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(designs.size()));
+}
+BENCHMARK(BM_CheckAndBand)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // NLopt and the study's evaluation (band, plateau margin, merit), no cache: NLopt's share.
 void BM_NloptAndEvaluation(benchmark::State& state) {
   const StudySpec spec = parse_study_spec(optimisation(kEvaluations));
@@ -112,6 +125,38 @@ void BM_StudyCold(benchmark::State& state) {
   run_cold(state, optimisation(kEvaluations));
 }
 BENCHMARK(BM_StudyCold)->Unit(benchmark::kMillisecond)->UseRealTime();
+// CPU time of the whole process: the study's thread and the cache's writer thread.
+BENCHMARK(BM_StudyCold)
+    ->Name("BM_StudyCold/process_cpu")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime();
+
+// The same optimisation on the multibody model (500 evaluations): the linearisation costs
+// about 33 us a design, so the cache and the database weigh less.
+json multibody_optimisation() {
+  json doc = optimisation(500);
+  doc["model"] = "multibody";
+  return doc;
+}
+
+void BM_MultibodyBareBand(benchmark::State& state) {
+  const StudySpec spec = parse_study_spec(multibody_optimisation());
+  const auto designs = visited_designs(spec);
+  for (auto _ : state)
+    for (const Params& p : designs) {
+      Bike bike;
+      bike.params = p;
+      benchmark::DoNotOptimize(stability_band(linearise(bike, Model::multibody)));
+    }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(designs.size()));
+}
+BENCHMARK(BM_MultibodyBareBand)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_MultibodyStudyCold(benchmark::State& state) {
+  run_cold(state, multibody_optimisation());
+}
+BENCHMARK(BM_MultibodyStudyCold)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The same study again: every evaluation answered by the cache.
 void BM_StudyRepeated(benchmark::State& state) {
@@ -131,6 +176,23 @@ void BM_Study10000Evaluations(benchmark::State& state) {
   run_cold(state, optimisation(10'000));
 }
 BENCHMARK(BM_Study10000Evaluations)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The sweep's baseline: core's band for its 2450 realisable designs.
+void BM_Sweep50x50BareBand(benchmark::State& state) {
+  const StudySpec spec = parse_study_spec(trail_by_tilt_sweep());
+  std::vector<Params> designs;
+  for (const double c : spec.sweep.axes[0].values)
+    for (const double lam : spec.sweep.axes[1].values) {
+      Params p = spec.base.params;
+      p.c = c;
+      p.lam = lam;
+      if (check(p).empty()) designs.push_back(p);
+    }
+  for (auto _ : state)
+    for (const Params& p : designs) benchmark::DoNotOptimize(stability_band(canonical_matrices(p)));
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(designs.size()));
+}
+BENCHMARK(BM_Sweep50x50BareBand)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_Sweep50x50TrailByTilt(benchmark::State& state) {
   run_cold(state, trail_by_tilt_sweep());
