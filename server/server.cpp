@@ -213,6 +213,12 @@ void Server::Impl::configure() {
   const int threads = options.threads > 0 ? options.threads : kDefaultThreads;
   http.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
   http.set_tcp_nodelay(true);  // headers and body go out in separate writes: no Nagle delay
+  // httplib's default sets SO_REUSEPORT, which lets a second server share a port in use
+  // silently; SO_REUSEADDR alone still allows a restart over TIME_WAIT sockets.
+  http.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   http.set_payload_max_length(kMaxBodyBytes);
   http.set_keep_alive_max_count(1000);
   http.set_keep_alive_timeout(3);

@@ -453,6 +453,26 @@ TEST_F(ServerTest, WebPagePlaceholderWhenAssetsAreNotBuilt) {
   EXPECT_NE(r->body.find("web assets were not built"), std::string::npos);
 }
 
+TEST(ServerBind, ASecondServerOnAPortInUseFailsWithAClearMessage) {
+  TempDir dir;
+  Options o;
+  o.port = 0;
+  o.db_path = dir.file("first.db");
+  o.log = [](const std::string&) {};
+  Server first(o);
+  first.start();
+  Options again = o;
+  again.port = first.port();
+  again.db_path = dir.file("second.db");
+  try {
+    Server second(again);
+    FAIL() << "a second server bound port " << again.port;
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot bind 127.0.0.1:" + std::to_string(again.port)), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(ServerWeb, ServesTheBuiltWebAssets) {
   TempDir dir;
   fs::create_directories(dir.file("web"));
