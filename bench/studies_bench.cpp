@@ -99,8 +99,10 @@ void BM_NloptAndEvaluation(benchmark::State& state) {
 BENCHMARK(BM_NloptAndEvaluation)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The whole study on an empty database: every evaluation looked up, computed and written
-// (the writes committed before the clock stops).
-void run_cold(benchmark::State& state, const json& doc) {
+// (the writes committed before the clock stops, unless `flush` is false: then the clock stops
+// when the study has its result, as a user waits for it, and the cache's writer is still
+// committing).
+void run_cold(benchmark::State& state, const json& doc, bool flush = true) {
   const StudySpec spec = parse_study_spec(doc);
   FreshDatabase db;
   std::int64_t evaluations = 0;
@@ -112,7 +114,7 @@ void run_cold(benchmark::State& state, const json& doc) {
     StudyOptions o;
     o.cache = cache.get();
     const StudySummary s = run_study(spec, o);
-    cache->flush();
+    if (flush) cache->flush();
     evaluations += s.evaluations;
     state.PauseTiming();
     cache.reset();
@@ -125,6 +127,10 @@ void BM_StudyCold(benchmark::State& state) {
   run_cold(state, optimisation(kEvaluations));
 }
 BENCHMARK(BM_StudyCold)->Unit(benchmark::kMillisecond)->UseRealTime();
+void BM_StudyColdUntilResult(benchmark::State& state) {
+  run_cold(state, optimisation(kEvaluations), false);
+}
+BENCHMARK(BM_StudyColdUntilResult)->Unit(benchmark::kMillisecond)->UseRealTime();
 // CPU time of the whole process: the study's thread and the cache's writer thread.
 BENCHMARK(BM_StudyCold)
     ->Name("BM_StudyCold/process_cpu")
