@@ -8,6 +8,7 @@ add_library(bikestab_core
   modes.cpp
   stability.cpp
   sweep.cpp
+  json_writer.cpp
   results_json.cpp
   engine.cpp
 )

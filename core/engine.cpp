@@ -14,7 +14,7 @@ Model parse_model(const std::string& name, const std::string& field) {
   throw ValidationError({{field, "\"" + name + "\"", "must be \"closed-form\" or \"multibody\""}});
 }
 
-std::string model_name(Model m) {
+std::string_view model_name(Model m) {
   return m == Model::closed_form ? "closed-form" : "multibody";
 }
 

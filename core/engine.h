@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include "core/bike_json.h"
 #include "core/canonical.h"
@@ -15,7 +16,7 @@ enum class Model { closed_form, multibody };
 
 // "closed-form" or "multibody"; anything else is a ValidationError on `field`.
 Model parse_model(const std::string& name, const std::string& field = "model");
-std::string model_name(Model m);
+std::string_view model_name(Model m);
 
 // The model to use when none is asked for.
 Model default_model(const Bike& bike);

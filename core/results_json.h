@@ -1,18 +1,33 @@
-// JSON forms of the engine's results, shared by the CLI and the HTTP API so that both print
-// the same numbers to the last digit (doubles are written with 17 significant digits).
+// JSON forms of the engine's results, shared by the CLI, the HTTP API and the studies so that
+// all print the same numbers to the last digit (the shortest digits that read back to the same
+// double). result_text() writes the text directly (json_writer.h), keys sorted; to_json() is
+// the same text parsed, for callers that edit or embed it.
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
 
 #include "core/stability.h"
 #include "core/sweep.h"
 
 namespace bikestab {
 
+// What a result was computed with, written as its "model" and "parametrisation" keys.
+struct ResultTags {
+  std::string_view model;
+  std::string_view parametrisation;
+};
+
+std::string result_text(const Canonical& m, const ResultTags* tags = nullptr);
+std::string result_text(const EigenResult& r, const ResultTags* tags = nullptr);
+std::string result_text(const Sweep& s, const ResultTags* tags = nullptr);
+// The band, and the sensitivities when given.
+std::string result_text(const Band& b, const Sensitivities* s, const ResultTags* tags = nullptr);
+
 nlohmann::json to_json(const Canonical& m);
 nlohmann::json to_json(const EigenResult& r);
 nlohmann::json to_json(const Sweep& s);
-// The band, and the sensitivities when given.
 nlohmann::json to_json(const Band& b, const Sensitivities* s = nullptr);
 
 // "self-stable from 4.2924 to 6.0243 m/s", "self-stable above 2.1 m/s", "never self-stable".

@@ -195,10 +195,8 @@ ApiReply ok(std::string body) {
 }
 
 // What a result was computed with, as the CLI prints it.
-std::string tagged(json j, const Design& d) {
-  j["model"] = model_name(d.model);
-  j["parametrisation"] = d.bike.parametrisation;
-  return j.dump();
+ResultTags tags_of(const Design& d) {
+  return {model_name(d.model), d.bike.parametrisation};
 }
 
 // The cached result for `key`, or `compute()` stored under it. A database that cannot be read
@@ -261,7 +259,8 @@ ApiReply post_eigenvalues(const ApiRequest& rq, ApiContext&) {
   const Design d = design_of(body, errors, [&] {
     if (body.contains("speed")) v = errors.attempt([&] { return speed_field(body["speed"], "speed"); });
   });
-  return ok(tagged(to_json(eigen_at(linearised(d), *v)), d));
+  const ResultTags tags = tags_of(d);
+  return ok(result_text(eigen_at(linearised(d), *v), &tags));
 }
 
 ApiReply post_sweep(const ApiRequest& rq, ApiContext& ctx) {
@@ -272,7 +271,10 @@ ApiReply post_sweep(const ApiRequest& rq, ApiContext& ctx) {
     if (body.contains("speeds")) speeds = errors.attempt([&] { return speeds_field(body["speeds"]); });
   });
   return cached(ctx, store::result_key("sweep", d.bike, d.model, *speeds),
-                [&] { return tagged(to_json(sweep(linearised(d), *speeds)), d); });
+                [&] {
+    const ResultTags tags = tags_of(d);
+    return result_text(sweep(linearised(d), *speeds), &tags);
+  });
 }
 
 ApiReply post_band(const ApiRequest& rq, ApiContext& ctx) {
@@ -283,7 +285,8 @@ ApiReply post_band(const ApiRequest& rq, ApiContext& ctx) {
     const Band band = stability_band(linearised(d));
     std::optional<Sensitivities> sens;
     if (d.bike.parametrisation == "benchmark") sens = band_sensitivities(d.bike.params, band);
-    return tagged(to_json(band, sens ? &*sens : nullptr), d);
+    const ResultTags tags = tags_of(d);
+    return result_text(band, sens ? &*sens : nullptr, &tags);
   });
 }
 
@@ -291,7 +294,10 @@ ApiReply post_matrices(const ApiRequest& rq, ApiContext& ctx) {
   Errors errors;
   const json body = request_object(rq.body, {"bicycle"}, {"model"}, errors);
   const Design d = design_of(body, errors);
-  return cached(ctx, store::result_key("matrices", d.bike, d.model), [&] { return tagged(to_json(linearised(d)), d); });
+  return cached(ctx, store::result_key("matrices", d.bike, d.model), [&] {
+    const ResultTags tags = tags_of(d);
+    return result_text(linearised(d), &tags);
+  });
 }
 
 constexpr Route kRoutes[] = {

@@ -53,7 +53,7 @@ DesignKeys::DesignKeys(std::string kind, const Bike& base, Model model, std::vec
 }
 
 CacheKey DesignKeys::rewrite(const Params& p) const {
-  CacheKey key{kind_, model_name(model_), {}, {}};
+  CacheKey key{kind_, std::string(model_name(model_)), {}, {}};
   std::string& t = key.canonical;
   t.reserve(pieces_.back().size() + 40 * pieces_.size() + 64);
   for (std::size_t i = 0; i < Params::kCount; ++i) {

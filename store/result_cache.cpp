@@ -72,7 +72,7 @@ void append(std::string& out, const Pieces&... pieces) {
 }
 
 CacheKey result_key(std::string_view kind, const Bike& bike, Model model, std::span<const double> speeds) {
-  CacheKey key{std::string(kind), model_name(model), {}, {}};
+  CacheKey key{std::string(kind), std::string(model_name(model)), {}, {}};
   std::string& t = key.canonical;
   t.reserve(1024 + 25 * speeds.size());
   append(t, "bikestab result v1\nengine ", engine_version(), "\nkind ", escaped(kind), "\nmodel ", key.model,
