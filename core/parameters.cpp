@@ -46,96 +46,100 @@ constexpr std::array<Meta, Params::kCount> kMeta = {{
 // Relative slack for the equalities that thin shapes reach exactly (a disc: Iyy = 2 Ixx).
 constexpr double kEqualitySlack = 1e-12;
 
+// The index of a parameter, found at compile time (an unknown name does not compile).
+consteval std::size_t P(std::string_view name) {
+  for (std::size_t i = 0; i < kParamNames.size(); ++i)
+    if (kParamNames[i] == name) return i;
+  throw "unknown parameter name";
+}
+
+// The rules, by parameter index: check() runs once per design a study evaluates, so the happy
+// path does no lookups by name and builds no strings.
 class Checker {
  public:
   explicit Checker(const Params& p) : p_(p) {}
 
-  void fail(std::string_view field, double value, std::string message) {
-    errors_.push_back({std::string(field), format_number(value), std::move(message)});
+  void fail(std::size_t i, std::string message) { fail(i, p_[i], std::move(message)); }
+  void fail(std::size_t i, double value, std::string message) {
+    errors_.push_back({std::string(kParamNames[i]), format_number(value), std::move(message)});
   }
-  double get(std::string_view name) const { return p_[*param_index(name)]; }
+  double get(std::size_t i) const { return p_[i]; }
+  static std::string name(std::size_t i) { return std::string(kParamNames[i]); }
 
-  void positive(std::string_view f) {
-    if (!(get(f) > 0)) fail(f, get(f), "must be > 0");
+  void positive(std::size_t f) {
+    if (!(get(f) > 0)) fail(f, "must be > 0");
   }
-  void non_negative(std::string_view f) {
-    if (!(get(f) >= 0)) fail(f, get(f), "must be >= 0");
+  void non_negative(std::size_t f) {
+    if (!(get(f) >= 0)) fail(f, "must be >= 0");
   }
-  void above_ground(std::string_view f) {
-    if (!(get(f) < 0)) fail(f, get(f), "mass centre must be above the ground: z < 0 (z points down)");
+  void above_ground(std::size_t f) {
+    if (!(get(f) < 0)) fail(f, "mass centre must be above the ground: z < 0 (z points down)");
   }
 
   // A rigid body's inertia [[Ixx,0,Ixz],[0,Iyy,0],[Ixz,0,Izz]] about its mass centre.
-  void rigid_body(std::string_view body, std::string_view xx, std::string_view yy, std::string_view zz,
-                  std::string_view xz) {
+  void rigid_body(std::string_view body, std::size_t xx, std::size_t yy, std::size_t zz, std::size_t xz) {
     const double Ixx = get(xx), Iyy = get(yy), Izz = get(zz), Ixz = get(xz);
     // Principal moments: Iyy and the eigenvalues of the x-z block.
     const double mean = 0.5 * (Ixx + Izz);
     const double radius = std::hypot(0.5 * (Ixx - Izz), Ixz);
     const double I1 = mean - radius, I3 = mean + radius;
     const double det_xz = Ixx * Izz - Ixz * Ixz;
-    std::string tensor = std::string(body) + " inertia tensor";
-    if (!(Ixx > 0)) fail(xx, Ixx, tensor + " must be positive definite: " + std::string(xx) + " > 0");
-    if (!(Iyy > 0)) fail(yy, Iyy, tensor + " must be positive definite: " + std::string(yy) + " > 0");
-    if (!(Izz > 0)) fail(zz, Izz, tensor + " must be positive definite: " + std::string(zz) + " > 0");
+    auto tensor = [&] { return std::string(body) + " inertia tensor"; };
+    for (const std::size_t i : {xx, yy, zz})
+      if (!(get(i) > 0)) fail(i, tensor() + " must be positive definite: " + name(i) + " > 0");
     if (!(Ixx > 0 && Iyy > 0 && Izz > 0)) return;
     if (!(det_xz > 0)) {
-      fail(xz, Ixz,
-           tensor + " must be positive definite: " + std::string(xx) + "*" + std::string(zz) + " - " +
-               std::string(xz) + "^2 > 0 (it is " + format_number(det_xz) + ")");
+      fail(xz, tensor() + " must be positive definite: " + name(xx) + "*" + name(zz) + " - " + name(xz) +
+                   "^2 > 0 (it is " + format_number(det_xz) + ")");
       return;
     }
     const std::array<double, 3> I = {I1, Iyy, I3};
     const double sum = I[0] + I[1] + I[2];
     const double largest = *std::max_element(I.begin(), I.end());
     if (largest > (sum - largest) * (1 + kEqualitySlack)) {
-      std::string_view field = (largest == Iyy) ? yy : (Ixx >= Izz ? xx : zz);
-      fail(field, get(field),
-           "principal moments of the " + tensor + " (" + format_number(I1) + ", " + format_number(Iyy) + ", " +
-               format_number(I3) + ") break the triangle inequality: the largest must not exceed the sum of "
-               "the other two");
+      const std::size_t field = (largest == Iyy) ? yy : (Ixx >= Izz ? xx : zz);
+      fail(field, "principal moments of the " + tensor() + " (" + format_number(I1) + ", " + format_number(Iyy) +
+                      ", " + format_number(I3) +
+                      ") break the triangle inequality: the largest must not exceed the sum of the other two");
     }
   }
 
-  void wheel(std::string_view name, std::string_view r, std::string_view xx, std::string_view yy) {
+  void wheel(std::string_view wheel_name, std::size_t r, std::size_t xx, std::size_t yy) {
     non_negative(r);
     non_negative(xx);
     non_negative(yy);
     const double Ixx = get(xx), Iyy = get(yy);
     if (Ixx >= 0 && Iyy >= 0 && Iyy > 2 * Ixx * (1 + kEqualitySlack))
-      fail(yy, Iyy,
-           std::string(name) + " spin inertia must not exceed twice its diametral inertia: " + std::string(yy) +
-               " <= 2*" + std::string(xx) + " = " + format_number(2 * Ixx));
+      fail(yy, std::string(wheel_name) + " spin inertia must not exceed twice its diametral inertia: " + name(yy) +
+                   " <= 2*" + name(xx) + " = " + format_number(2 * Ixx));
     if (get(r) == 0 && Iyy != 0)
-      fail(yy, Iyy,
-           std::string(name) + " of zero radius must have zero spin inertia (" + std::string(r) + " = 0 needs " +
-               std::string(yy) + " = 0)");
+      fail(yy, std::string(wheel_name) + " of zero radius must have zero spin inertia (" + name(r) + " = 0 needs " +
+                   name(yy) + " = 0)");
   }
 
   std::vector<FieldError> run() {
     bool finite = true;
     for (std::size_t i = 0; i < Params::kCount; ++i) {
       if (!std::isfinite(p_[i])) {
-        fail(kParamNames[i], p_[i], "must be a finite number");
+        fail(i, "must be a finite number");
         finite = false;
       }
     }
     if (!finite) return errors_;
 
-    positive("w");
-    if (!(std::abs(p_.lam) < std::numbers::pi / 2))
-      fail("lam", p_.lam, "steer axis tilt must satisfy |lam| < pi/2");
-    positive("g");
-    positive("mB");
-    positive("mH");
-    non_negative("mR");
-    non_negative("mF");
-    above_ground("zB");
-    above_ground("zH");
-    rigid_body("rear frame", "IBxx", "IByy", "IBzz", "IBxz");
-    rigid_body("front frame", "IHxx", "IHyy", "IHzz", "IHxz");
-    wheel("rear wheel", "rR", "IRxx", "IRyy");
-    wheel("front wheel", "rF", "IFxx", "IFyy");
+    positive(P("w"));
+    if (!(std::abs(p_.lam) < std::numbers::pi / 2)) fail(P("lam"), "steer axis tilt must satisfy |lam| < pi/2");
+    positive(P("g"));
+    positive(P("mB"));
+    positive(P("mH"));
+    non_negative(P("mR"));
+    non_negative(P("mF"));
+    above_ground(P("zB"));
+    above_ground(P("zH"));
+    rigid_body("rear frame", P("IBxx"), P("IByy"), P("IBzz"), P("IBxz"));
+    rigid_body("front frame", P("IHxx"), P("IHyy"), P("IHzz"), P("IHxz"));
+    wheel("rear wheel", P("rR"), P("IRxx"), P("IRyy"));
+    wheel("front wheel", P("rF"), P("IFxx"), P("IFyy"));
     return errors_;
   }
 
