@@ -1,6 +1,8 @@
 #include "server/api.h"
 
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <optional>
 
 #include "core/presets.h"
@@ -202,14 +204,14 @@ ResultTags tags_of(const Design& d) {
 // The cached result for `key`, or `compute()` stored under it. A database that cannot be read
 // costs the cache, not the answer.
 template <class Compute>
-ApiReply cached(ApiContext& ctx, const store::CacheKey& key, Compute&& compute) {
+ApiReply cached(ApiContext& ctx, store::CacheKey key, Compute&& compute) {
   try {
     if (auto hit = ctx.cache.find(key)) return {200, std::move(*hit), "application/json", "hit"};
   } catch (const store::StoreError& e) {
     ctx.log(json{{"event", "cache-read-failed"}, {"error", e.what()}}.dump());
   }
   std::string body = compute();
-  ctx.cache.put(key, body);
+  ctx.cache.put(std::move(key), body);
   return {200, std::move(body), "application/json", "miss"};
 }
 
@@ -252,6 +254,28 @@ ApiReply get_bicycle(const ApiRequest& rq, ApiContext&) {
        params}}.dump());
 }
 
+// The mode structure (the labels' anchor, modes.h) of the designs a server thread analysed last:
+// a client asking for one bicycle's eigenvalues at speed after speed pays for it once (~2 us,
+// most of the analysis). Keyed by the matrices' bits, so it is exactly what would be computed.
+const ModeStructure& structure_of(const Canonical& m) {
+  struct Slot {
+    std::array<double, 17> key;
+    ModeStructure structure;
+  };
+  thread_local std::vector<Slot> slots;  // the last few designs, oldest first
+  constexpr std::size_t kSlots = 8;
+  std::array<double, 17> key;
+  std::size_t k = 0;
+  for (const Mat2<double>* A : {&m.M, &m.C1, &m.K0, &m.K2})
+    for (int i = 0; i < 4; ++i) key[k++] = (*A)(i / 2, i % 2);
+  key[k] = m.g;
+  for (const Slot& s : slots)
+    if (std::memcmp(s.key.data(), key.data(), sizeof key) == 0) return s.structure;
+  if (slots.size() == kSlots) slots.erase(slots.begin());
+  slots.push_back({key, mode_structure(m)});
+  return slots.back().structure;
+}
+
 ApiReply post_eigenvalues(const ApiRequest& rq, ApiContext&) {
   Errors errors;
   const json body = request_object(rq.body, {"bicycle", "speed"}, {"model"}, errors);
@@ -260,7 +284,8 @@ ApiReply post_eigenvalues(const ApiRequest& rq, ApiContext&) {
     if (body.contains("speed")) v = errors.attempt([&] { return speed_field(body["speed"], "speed"); });
   });
   const ResultTags tags = tags_of(d);
-  return ok(result_text(eigen_at(linearised(d), *v), &tags));
+  const Canonical m = linearised(d);
+  return ok(result_text(eigen_at(m, *v, &structure_of(m)), &tags));
 }
 
 ApiReply post_sweep(const ApiRequest& rq, ApiContext& ctx) {

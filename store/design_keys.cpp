@@ -1,7 +1,6 @@
 #include "store/design_keys.h"
 
 #include <bit>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
 
@@ -9,39 +8,20 @@
 
 namespace bikestab::store {
 
-namespace {
-
-// What "%.17g" prints (C++17 [charconv.to.chars]: as if by printf in the "C" locale).
-void append_exact(std::string& out, double x) {
-  char buf[40];
-  const auto r = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general, 17);
-  out.append(buf, r.ptr);
-}
-
-}  // namespace
-
 DesignKeys::DesignKeys(std::string kind, const Bike& base, Model model, std::vector<double> speeds)
     : kind_(std::move(kind)), base_(base), model_(model), speeds_(std::move(speeds)) {
   if (base_.parametrisation != "benchmark") return;
-  const std::string text = result_key(kind_, base_, model_, speeds_).canonical;
-  // Each number sits on its own line, "<name> <number>\n", in the order of kParamNames.
-  std::size_t at = 0;
+  base_key_ = result_key(kind_, base_, model_, speeds_).canonical;
+  // Each number sits on its own line, "<name> <mark><8 bytes>\n", in the order of kParamNames.
+  std::size_t from = 0;
   for (std::size_t i = 0; i < Params::kCount; ++i) {
     std::string label = "\n";  // appended piecewise: GCC 12 gives a false -Wrestrict on "\n" + string
-    label.append(kParamNames[i]).append(" ");
-    const std::size_t line = text.find(label, at);
+    label.append(kParamNames[i]).append(" ").append(1, kNumberMark);
+    const std::size_t line = base_key_.find(label, from);
     if (line == std::string::npos) return;
-    const std::size_t number = line + label.size();
-    const std::size_t end = text.find('\n', number);
-    if (end == std::string::npos) return;
-    std::string expected;
-    append_exact(expected, base_.params[i]);
-    if (text.compare(number, end - number, expected) != 0) return;
-    pieces_.push_back(text.substr(at, number - at));
-    base_numbers_.push_back(std::move(expected));
-    at = end;
+    at_[i] = line + label.size() - 1;
+    from = at_[i] + 9;
   }
-  pieces_.push_back(text.substr(at));
   // The base design, and a design with every number changed (one to a negative zero), must
   // give result_key()'s keys.
   Params probe = base_.params;
@@ -49,25 +29,19 @@ DesignKeys::DesignKeys(std::string kind, const Bike& base, Model model, std::vec
   probe[1] = -0.0;
   Bike b = base_;
   b.params = probe;
-  fast_ = rewrite(probe).hash == result_key(kind_, b, model_, speeds_).hash && rewrite(base_.params).canonical == text;
+  const CacheKey want = result_key(kind_, b, model_, speeds_);
+  const CacheKey got = rewrite(probe);
+  fast_ = got.canonical == want.canonical && got.hash == want.hash && rewrite(base_.params).canonical == base_key_;
 }
 
 CacheKey DesignKeys::rewrite(const Params& p) const {
-  CacheKey key{kind_, std::string(model_name(model_)), {}, {}};
-  std::string& t = key.canonical;
-  t.reserve(pieces_.back().size() + 40 * pieces_.size() + 64);
+  CacheKey key{kind_, std::string(model_name(model_)), base_key_, {}};
   for (std::size_t i = 0; i < Params::kCount; ++i) {
-    t += pieces_[i];
-    // A study changes a few parameters: the others keep the base design's text (bit-equal
-    // doubles print alike).
-    if (std::bit_cast<std::uint64_t>(p[i]) == std::bit_cast<std::uint64_t>(base_.params[i])) {
-      t += base_numbers_[i];
-    } else {
-      append_exact(t, p[i]);
-    }
+    const auto bits = std::bit_cast<std::uint64_t>(p[i]);
+    if (bits == std::bit_cast<std::uint64_t>(base_.params[i])) continue;  // a study changes a few
+    for (int b = 0; b < 8; ++b) key.canonical[at_[i] + 1 + b] = static_cast<char>(bits >> (8 * b) & 0xff);
   }
-  t += pieces_.back();
-  key.hash = sha256_hex(t);
+  key.hash = sha256_hex(key.canonical);
   return key;
 }
 

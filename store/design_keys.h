@@ -1,14 +1,14 @@
 // Cache keys for many designs that share everything but their benchmark parameters (the
 // evaluations of one study), identical to result_key() at a fraction of its cost.
 //
-// result_key() formats 26 numbers with printf("%.17g") and hashes the text: about 8 us, more
-// than the band computation it keys. DesignKeys asks result_key() once for the base design,
-// finds the 26 numbers in its canonical text and afterwards only rewrites them, with
-// std::to_chars(general, 17), which the standard defines to print exactly what %.17g prints.
-// The construction checks the rewrite against result_key() on a perturbed design and falls
-// back to result_key() for every key should the two ever differ, so a key is never wrong.
+// In a canonical key each number takes a fixed 9 bytes (store/result_cache.h), so DesignKeys
+// asks result_key() once for the base design, finds where its 26 numbers sit, and afterwards
+// copies that key and overwrites the numbers that changed before hashing it. The construction
+// checks the rewrite against result_key() on a perturbed design and falls back to result_key()
+// for every key should the two ever differ, so a key is never wrong.
 #pragma once
 
+#include <array>
 #include <span>
 #include <string>
 #include <vector>
@@ -34,9 +34,8 @@ class DesignKeys {
   Bike base_;
   Model model_;
   std::vector<double> speeds_;
-  // The canonical text around the 26 numbers: pieces_[i] precedes number i, pieces_[26] ends it.
-  std::vector<std::string> pieces_;
-  std::vector<std::string> base_numbers_;  // the base design's 26 numbers as printed
+  std::string base_key_;                          // result_key(...).canonical of the base design
+  std::array<std::size_t, Params::kCount> at_{};  // where number i's mark sits in it
   bool fast_ = false;
 };
 

@@ -1,5 +1,6 @@
 #include "store/result_cache.h"
 
+#include <bit>
 #include <cctype>
 #include <charconv>
 #include <chrono>
@@ -19,7 +20,7 @@ constexpr std::size_t kMaxBatch = 256;
 constexpr std::chrono::milliseconds kBatchDelay{5};
 // How often the checkpoint thread copies committed results from the WAL into the database.
 constexpr std::chrono::milliseconds kCheckpointInterval{250};
-// The filter is sized for 4x the rows found on open (at least 2^20), 16 bits and 8 probes per
+// The filter is sized for 4x the rows found on open (at least 2^17), 16 bits and 8 probes per
 // hash: 0.06 % false positives at that size, growing gracefully beyond it until the next open.
 constexpr std::size_t kFilterBitsPerRow = 16;
 constexpr int kFilterProbes = 8;
@@ -32,14 +33,6 @@ std::pair<std::uint64_t, std::uint64_t> filter_seeds(std::string_view hex) {
   for (std::size_t i = 16; i < 32 && i < hex.size(); ++i)
     b = b << 4 | static_cast<std::uint64_t>(hex[i] <= '9' ? hex[i] - '0' : hex[i] - 'a' + 10);
   return {a, b | 1};
-}
-
-// %.17g: the shortest form that is exact for every double (to_chars with a precision is
-// specified to print what printf does, and is several times faster).
-std::string exact(double x) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general, 17);
-  return std::string(buf, r.ptr);
 }
 
 // Names of a non-benchmark parametrisation come from the request: escape all but [A-Za-z0-9_]
@@ -59,7 +52,19 @@ std::string escaped(std::string_view name) {
   return out;
 }
 
+// The row's key: the first 64 bits of the hash. Two results whose hashes share them (among a
+// million rows, a chance of 3e-8 that any pair does) take turns in one row: the one replaced
+// becomes a miss, never a wrong answer, since the canonical text is compared on every lookup.
+std::int64_t row_key(std::string_view hex) {
+  return static_cast<std::int64_t>(filter_seeds(hex).first);
+}
+
 }  // namespace
+
+void append_exact(std::string& out, double x) {
+  char buf[32];
+  out.append(buf, std::to_chars(buf, buf + sizeof buf, x).ptr);
+}
 
 std::string_view engine_version() {
   return BIKESTAB_ENGINE_VERSION;
@@ -71,20 +76,53 @@ void append(std::string& out, const Pieces&... pieces) {
   (out.append(std::string_view(pieces)), ...);
 }
 
+void append_key_number(std::string& out, double x) {
+  const auto bits = std::bit_cast<std::uint64_t>(x);
+  out += kNumberMark;
+  for (int b = 0; b < 8; ++b) out += static_cast<char>(bits >> (8 * b) & 0xff);
+}
+
+std::string canonical_text(std::string_view key) {
+  std::string out;
+  out.reserve(key.size() + key.size() / 2);
+  for (std::size_t i = 0; i < key.size(); ++i) {
+    if (key[i] != kNumberMark || i + 8 >= key.size()) {
+      out += key[i];
+      continue;
+    }
+    std::uint64_t bits = 0;
+    for (int b = 0; b < 8; ++b) bits |= std::uint64_t{static_cast<unsigned char>(key[i + 1 + b])} << (8 * b);
+    append_exact(out, std::bit_cast<double>(bits));
+    i += 8;
+  }
+  return out;
+}
+
 CacheKey result_key(std::string_view kind, const Bike& bike, Model model, std::span<const double> speeds) {
   CacheKey key{std::string(kind), std::string(model_name(model)), {}, {}};
   std::string& t = key.canonical;
-  t.reserve(1024 + 25 * speeds.size());
-  append(t, "bikestab result v1\nengine ", engine_version(), "\nkind ", escaped(kind), "\nmodel ", key.model,
+  t.reserve(640 + 10 * speeds.size());
+  append(t, "bikestab result v2\nengine ", engine_version(), "\nkind ", escaped(kind), "\nmodel ", key.model,
          "\nparametrisation ", escaped(bike.parametrisation), "\n");
   if (bike.parametrisation == "benchmark") {
-    for (std::size_t i = 0; i < Params::kCount; ++i) append(t, kParamNames[i], " ", exact(bike.params[i]), "\n");
+    for (std::size_t i = 0; i < Params::kCount; ++i) {
+      append(t, kParamNames[i], " ");
+      append_key_number(t, bike.params[i]);
+      t += '\n';
+    }
   } else {
-    for (const auto& [name, value] : bike.values) append(t, escaped(name), " ", exact(value), "\n");  // sorted
+    for (const auto& [name, value] : bike.values) {  // sorted
+      append(t, escaped(name), " ");
+      append_key_number(t, value);
+      t += '\n';
+    }
   }
   if (!speeds.empty()) {
     t += "speeds";
-    for (const double v : speeds) append(t, " ", exact(v));
+    for (const double v : speeds) {
+      t += ' ';
+      append_key_number(t, v);
+    }
     t += "\n";
   }
   key.hash = sha256_hex(t);
@@ -99,7 +137,7 @@ struct ResultCache::Entry {
 
 struct ResultCache::Reader {
   explicit Reader(const std::string& path)
-      : db(path), select(db.prepare("SELECT canonical, result FROM results WHERE hash = ?")) {}
+      : db(path), select(db.prepare("SELECT canonical, result FROM results WHERE key = ?")) {}
   Database db;
   Statement select;
 };
@@ -108,14 +146,17 @@ ResultCache::ResultCache(const std::string& path)
     : path_(path),
       writer_db_(path),  // opens and migrates
       insert_(writer_db_.prepare(
-          "INSERT INTO results(hash, kind, model, engine, canonical, result) VALUES (?, ?, ?, ?, ?, ?) "
-          "ON CONFLICT(hash) DO UPDATE SET kind = excluded.kind, model = excluded.model, engine = excluded.engine, "
-          "canonical = excluded.canonical, result = excluded.result, created = excluded.created")),
+          "INSERT INTO results(key, hash, kind, model, engine, canonical, result) VALUES (?, ?, ?, ?, ?, ?, ?) "
+          "ON CONFLICT(key) DO UPDATE SET hash = excluded.hash, kind = excluded.kind, model = excluded.model, "
+          "engine = excluded.engine, canonical = excluded.canonical, result = excluded.result, "
+          "created = excluded.created")),
       checkpoint_db_(path) {
   writer_db_.prepare("DELETE FROM results WHERE engine <> ?").bind(1, engine_version()).step();
   auto count = writer_db_.prepare("SELECT count(*) FROM results");
   const auto rows = static_cast<std::size_t>(count.step() ? count.integer(0) : 0);
-  std::size_t bits = std::size_t{1} << 26;  // 2^20 rows
+  // 1 MiB at least: zeroing it is part of every open (a `bikestab study run`), and 8 MiB cost
+  // ~2 ms there, a tenth of a 2000-evaluation study.
+  std::size_t bits = std::size_t{1} << 23;  // 2^17 rows found (2^19 at 0.06 %)
   while (bits < 4 * rows * kFilterBitsPerRow) bits <<= 1;
   filter_.assign(bits / 64, 0);
   filter_mask_ = bits - 1;
@@ -156,17 +197,17 @@ void ResultCache::release_reader(std::unique_ptr<Reader> r) {
 
 void ResultCache::remember(std::shared_ptr<const Entry> e) {
   // Called with mutex_ held.
-  if (auto it = by_hash_.find(e->key.hash); it != by_hash_.end()) {
+  if (auto it = by_hash_.find(row_key(e->key.hash)); it != by_hash_.end()) {
     recent_bytes_ -= (*it->second)->bytes();
     recent_.erase(it->second);
     by_hash_.erase(it);
   }
   recent_bytes_ += e->bytes();
   recent_.push_front(std::move(e));
-  by_hash_[recent_.front()->key.hash] = recent_.begin();
+  by_hash_[row_key(recent_.front()->key.hash)] = recent_.begin();
   while (recent_bytes_ > kMemoryBytes && recent_.size() > 1) {
     recent_bytes_ -= recent_.back()->bytes();
-    by_hash_.erase(recent_.back()->key.hash);
+    by_hash_.erase(row_key(recent_.back()->key.hash));
     recent_.pop_back();
   }
 }
@@ -192,7 +233,7 @@ std::optional<std::string> ResultCache::find(const CacheKey& key) {
   std::shared_ptr<const Entry> hit;
   {
     std::lock_guard lock(mutex_);
-    if (auto it = by_hash_.find(key.hash); it != by_hash_.end() && (*it->second)->key.canonical == key.canonical) {
+    if (auto it = by_hash_.find(row_key(key.hash)); it != by_hash_.end() && (*it->second)->key.canonical == key.canonical) {
       recent_.splice(recent_.begin(), recent_, it->second);
       hit = recent_.front();
       ++stats_.hits;
@@ -208,8 +249,8 @@ std::optional<std::string> ResultCache::find(const CacheKey& key) {
   auto reader = acquire_reader();
   std::optional<std::string> out;
   try {
-    reader->select.bind(1, key.hash);
-    if (reader->select.step() && reader->select.text(0) == key.canonical) out = reader->select.text(1);
+    reader->select.bind(1, row_key(key.hash));
+    if (reader->select.step() && reader->select.text(0) == canonical_text(key.canonical)) out = reader->select.text(1);
     reader->select.reset();
   } catch (...) {
     reader->select.reset();
@@ -227,13 +268,13 @@ std::optional<std::string> ResultCache::find(const CacheKey& key) {
   return out;
 }
 
-void ResultCache::put(const CacheKey& key, std::string result) {
-  auto entry = std::make_shared<const Entry>(Entry{key, std::move(result)});
+void ResultCache::put(CacheKey key, std::string result) {
+  auto entry = std::make_shared<const Entry>(Entry{std::move(key), std::move(result)});
   {
     std::unique_lock lock(mutex_);
     progress_cv_.wait(lock, [&] { return queue_.size() < kMaxQueued || stopping_; });
     remember(entry);
-    filter_add(key.hash);
+    filter_add(entry->key.hash);
     queue_.push_back(std::move(entry));
     ++enqueued_;
     if (queue_.size() != 1 && queue_.size() != kMaxBatch) return;  // the writer is awake or waiting out its delay
@@ -281,8 +322,8 @@ void ResultCache::write_loop() {
     try {
       writer_db_.exec("BEGIN IMMEDIATE");
       for (const auto& e : batch) {
-        insert_.bind(1, e->key.hash).bind(2, e->key.kind).bind(3, e->key.model).bind(4, engine_version());
-        insert_.bind(5, e->key.canonical).bind(6, e->result).step();
+        insert_.bind(1, row_key(e->key.hash)).bind(2, e->key.hash).bind(3, e->key.kind).bind(4, e->key.model);
+        insert_.bind(5, engine_version()).bind(6, canonical_text(e->key.canonical)).bind(7, e->result).step();
         insert_.reset();
       }
       writer_db_.exec("COMMIT");

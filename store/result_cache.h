@@ -1,8 +1,10 @@
 // The result cache: engine results (bands, matrices, sweeps, ...) stored in the SQLite
-// database under the SHA-256 of a canonical text that names everything they depend on:
-// the engine version, the kind of result, the model, every parameter of the bicycle (exact,
-// %.17g) and, for sweeps, the speeds. The canonical text is stored beside the result and
-// compared on lookup, so a hash collision is a miss, never a wrong answer.
+// database under the SHA-256 of a canonical key that names everything they depend on: the
+// engine version, the kind of result, the model, every parameter of the bicycle (exact) and,
+// for sweeps, the speeds. The key is a text in which each number is a mark and its 8 bytes
+// (nothing to format, a third shorter than decimals: studies make one per evaluation); the
+// database stores it rendered with decimal numbers (canonical_text), beside the result, and
+// compares it on lookup, so a hash collision is a miss, never a wrong answer.
 //
 // Thread-safe, in two tiers. The most recently used results (up to kMemoryBytes) are kept in
 // memory: a hit there takes no SQLite read transaction, which costs syscalls and serialises
@@ -42,9 +44,21 @@ std::string_view engine_version();
 struct CacheKey {
   std::string kind;       // "band", "matrices", "sweep", ...
   std::string model;      // model_name()
-  std::string canonical;  // the canonical text
+  std::string canonical;  // the canonical key: text, numbers as kNumberMark + 8 bytes
   std::string hash;       // sha256_hex(canonical)
 };
+
+// In a canonical key a number is this byte and the 8 bytes of the double, little-endian (the
+// rest of the key is printable text, names escaped to [A-Za-z0-9_%]).
+inline constexpr char kNumberMark = '\x01';
+void append_key_number(std::string& out, double x);
+// The key with each number written by append_exact(): what the database stores and people read.
+std::string canonical_text(std::string_view key);
+
+// A number of the canonical text: the shortest digits that read back to the same double
+// (std::to_chars without a precision), so two numbers print alike exactly when they are equal
+// bit for bit (0 and -0 differ). The text and the key determine each other.
+void append_exact(std::string& out, double x);
 
 // The key of one computation. Benchmark parameters in the order of kParamNames, those of
 // another parametrisation sorted by name; `speeds` for results that depend on them.
@@ -73,7 +87,7 @@ class ResultCache {
   // The stored result, or nullopt. Throws StoreError when the database cannot be read.
   std::optional<std::string> find(const CacheKey& key);
   // Queues `result` for the writer; blocks only when the queue is full.
-  void put(const CacheKey& key, std::string result);
+  void put(CacheKey key, std::string result);
   // Blocks until everything put before the call is committed (or has failed).
   void flush();
 
@@ -99,7 +113,9 @@ class ResultCache {
   std::condition_variable queued_cv_;    // the writer waits for work
   std::condition_variable progress_cv_;  // flush() and full queues wait for the writer
   Lru recent_;
-  std::unordered_map<std::string, Lru::iterator> by_hash_;  // into recent_
+  // Into recent_, by the first 64 bits of the hash (an entry whose bits another one shares is
+  // replaced by it: a miss, as in the database).
+  std::unordered_map<std::int64_t, Lru::iterator> by_hash_;
   std::size_t recent_bytes_ = 0;
   std::vector<std::uint64_t> filter_;                // Bloom filter of the hashes in the database
   std::uint64_t filter_mask_ = 0;                    // bits - 1 (a power of two)

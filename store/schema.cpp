@@ -25,6 +25,24 @@ constexpr Migration kMigrations[] = {
       CREATE INDEX results_by_engine ON results(engine);
     )sql"},
     {2, kStudiesMigrationSql},
+    {3, R"sql(
+      -- The results looked up by the first 64 bits of their hash: an index of 8-byte keys, about
+      -- a seventh of the pages of one of 64 hexadecimal digits, so a batch of writes (random keys)
+      -- rewrites fewer of them. A cache: the rows of version 2 are dropped, not converted.
+      DROP TABLE results;
+      CREATE TABLE results (
+        id        INTEGER PRIMARY KEY,
+        key       INTEGER NOT NULL UNIQUE, -- the first 8 bytes of sha256(canonical), big-endian, signed
+        hash      TEXT NOT NULL,           -- sha256_hex(canonical)
+        kind      TEXT NOT NULL,           -- band | matrices | sweep | ...
+        model     TEXT NOT NULL,           -- closed-form | multibody
+        engine    TEXT NOT NULL,           -- engine_version() of the build that computed it
+        canonical TEXT NOT NULL,           -- everything the result depends on
+        result    TEXT NOT NULL,           -- the JSON document, exactly as served
+        created   TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
+      );
+      CREATE INDEX results_by_engine ON results(engine);
+    )sql"},
 };
 
 }  // namespace

@@ -31,14 +31,14 @@ class Evaluator {
       e.errors = std::move(errors);
       return e;
     }
-    const store::CacheKey key = keys_.key(p);
+    store::CacheKey key = keys_.key(p);
     if (auto hit = cache_.find(key)) {
       ++counts.hits;
       return evaluation_from_text(*hit);
     }
     ++counts.misses;
     Evaluation e = evaluate_checked_design(p, spec_.model, spec_.speed_range);
-    cache_.put(key, evaluation_to_text(e));
+    cache_.put(std::move(key), evaluation_to_text(e));
     return e;
   }
 

@@ -281,6 +281,25 @@ TEST_F(ServerTest, EigenvaluesEqualTheEngine) {
   }
 }
 
+// The server keeps the mode structure of the last few designs per thread: answers for more
+// designs than it keeps, asked in turn and again, equal the engine's fresh analysis.
+TEST_F(ServerTest, EigenvaluesOfManyDesignsInTurnEqualTheEngine) {
+  std::vector<std::string> names;
+  for (const auto& p : presets())
+    if (p.parametrisation == "benchmark") names.push_back(p.name);
+  ASSERT_GT(names.size(), 8u);
+  for (int round = 0; round < 2; ++round)
+    for (const auto& name : names)
+      for (const double v : {0.5, 4.0, 9.0}) {
+        auto r = post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", name}}}, {"speed", v}});
+        ASSERT_TRUE(json_answer(r)) << name;
+        json expected = to_json(eigen_at(canonical_matrices(find_preset(name)->params), v));
+        expected["model"] = "closed-form";
+        expected["parametrisation"] = "benchmark";
+        EXPECT_EQ(json::parse(r->body), expected) << name << " at " << v;
+      }
+}
+
 TEST_F(ServerTest, SweepOverARangeAndAnArray) {
   const json range = {{"bicycle", {{"preset", "benchmark"}}}, {"speeds", {{"from", 0}, {"to", 10}, {"step", 0.5}}}};
   auto r = post("/api/v1/sweep", range);
@@ -836,8 +855,19 @@ TEST(ServeProcess, DatabaseSurvivesKillMinus9) {
     std::int64_t n = 0;
     while (st.step()) {
       ++n;
-      EXPECT_EQ(st.text(0), store::sha256_hex(st.text(1)));
-      EXPECT_TRUE(json::accept(st.text(2)));
+      // Each row is the band of the design its text names, under that design's key.
+      const std::string text = st.text(1);
+      const std::size_t c_at = text.find("\nc ");
+      ASSERT_NE(c_at, std::string::npos) << text;
+      const double trail = std::strtod(text.c_str() + c_at + 3, nullptr);
+      const Bike bike = bike_from_json(benchmark_design(trail));
+      const store::CacheKey key = store::result_key("band", bike, Model::closed_form);
+      EXPECT_EQ(st.text(0), key.hash);
+      EXPECT_EQ(text, store::canonical_text(key.canonical));
+      const Band band = stability_band(canonical_matrices(bike.params));
+      const Sensitivities sens = band_sensitivities(bike.params, band);
+      const ResultTags tags{"closed-form", "benchmark"};
+      EXPECT_EQ(st.text(2), result_text(band, &sens, &tags));
     }
     EXPECT_GE(n, kFirst + 20);
   }

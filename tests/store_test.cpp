@@ -2,6 +2,7 @@
 // canonical cache keys and the result cache, on real database files in a temporary directory.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <atomic>
 #include <cmath>
 #include <thread>
@@ -157,11 +158,24 @@ TEST(ResultKey, NamesEverythingTheResultDependsOn) {
   const CacheKey k = result_key("band", b, Model::closed_form);
   EXPECT_EQ(k.hash, sha256_hex(k.canonical));
   EXPECT_EQ(k.hash.size(), 64u);
-  EXPECT_NE(k.canonical.find("engine " + std::string(engine_version())), std::string::npos);
-  EXPECT_NE(k.canonical.find("\nkind band\n"), std::string::npos);
-  EXPECT_NE(k.canonical.find("\nmodel closed-form\n"), std::string::npos);
-  EXPECT_NE(k.canonical.find("\nlam 0.31415926535897931\n"), std::string::npos) << k.canonical;  // %.17g
-  EXPECT_EQ(result_key("band", b, Model::closed_form).canonical, k.canonical);                   // deterministic
+  const std::string text = canonical_text(k.canonical);
+  EXPECT_NE(text.find("engine " + std::string(engine_version())), std::string::npos);
+  EXPECT_NE(text.find("\nkind band\n"), std::string::npos);
+  EXPECT_NE(text.find("\nmodel closed-form\n"), std::string::npos);
+  EXPECT_NE(text.find("\nlam 0.3141592653589793\n"), std::string::npos) << text;  // shortest exact digits
+  EXPECT_EQ(result_key("band", b, Model::closed_form).canonical, k.canonical);  // deterministic
+  // Every parameter, by name, with digits that read back to its exact bits; in the key, as its
+  // 8 bytes behind the mark.
+  for (std::size_t i = 0; i < Params::kCount; ++i) {
+    const std::string label = "\n" + std::string(kParamNames[i]) + " ";
+    const std::size_t at = text.find(label);
+    ASSERT_NE(at, std::string::npos) << kParamNames[i];
+    const double x = std::strtod(text.c_str() + at + label.size(), nullptr);
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(x), std::bit_cast<std::uint64_t>(b.params[i])) << kParamNames[i];
+    std::string number;
+    append_key_number(number, b.params[i]);
+    EXPECT_NE(k.canonical.find(label + number + "\n"), std::string::npos) << kParamNames[i];
+  }
 
   EXPECT_NE(result_key("matrices", b, Model::closed_form).hash, k.hash);
   EXPECT_NE(result_key("band", b, Model::multibody).hash, k.hash);
@@ -195,8 +209,9 @@ TEST(ResultKey, NamesOfOtherParametrisationsCannotForgeLines) {
   s.parametrisation = "sevilla";
   s.values = {{"a\nkind band", 1.0}};
   const CacheKey k = result_key("sweep", s, Model::multibody);
-  EXPECT_EQ(k.canonical.find("\nkind band\n1"), std::string::npos);
-  EXPECT_NE(k.canonical.find("a%0Akind%20band 1\n"), std::string::npos) << k.canonical;
+  const std::string text = canonical_text(k.canonical);
+  EXPECT_EQ(text.find("\nkind band\n1"), std::string::npos);
+  EXPECT_NE(text.find("a%0Akind%20band 1\n"), std::string::npos) << text;
 }
 
 // ---- Result cache ----
@@ -236,7 +251,10 @@ TEST(ResultCache, AHashCollisionIsAMissNotAWrongAnswer) {
   {
     // Another text stored under the same hash, as a collision would.
     Database db(dir.file("c.db"));
-    db.prepare("UPDATE results SET canonical = ? WHERE hash = ?").bind(1, k.canonical + "x").bind(2, k.hash).step();
+    db.prepare("UPDATE results SET canonical = ? WHERE hash = ?")
+        .bind(1, canonical_text(k.canonical) + "x")
+        .bind(2, k.hash)
+        .step();
   }
   ResultCache cache(dir.file("c.db"));
   EXPECT_FALSE(cache.find(k));
