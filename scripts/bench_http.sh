@@ -38,7 +38,7 @@ curl -sf -X POST -H 'Content-Type: application/json' -d '{"bicycle": {"preset": 
 echo "bench_http: $(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores, load $(cut -d" " -f1-3 /proc/loadavg), wrk -t2 -c$connections -d$duration, server --threads $server_threads, $url"
 declare -A rates
 for round in $(seq "$rounds"); do
-  for scenario in health eigenvalues band-miss band-hit; do
+  for scenario in health eigenvalues eigenvalues-random band-miss band-hit; do
     : >"$tmp/serve.log"  # the request log of one scenario at a time
     line=$(wrk -t2 -c"$connections" -d"$duration" --latency -s bench/http/api.lua "$url" -- "$scenario" | grep '^RESULT')
     rates[$scenario]+="$(sed -E 's/.* rps=([0-9.]+).*/\1/' <<<"$line") "
@@ -48,9 +48,9 @@ done
 median() { tr ' ' '\n' <<<"$1" | grep . | sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
 health=$(median "${rates[health]}")
 printf 'median rps: health %.0f' "$health"
-for scenario in eigenvalues band-miss band-hit; do printf ', %s %.0f' "$scenario" "$(median "${rates[$scenario]}")"; done
+for scenario in eigenvalues eigenvalues-random band-miss band-hit; do printf ', %s %.0f' "$scenario" "$(median "${rates[$scenario]}")"; done
 echo
-for scenario in eigenvalues band-miss band-hit; do
+for scenario in eigenvalues eigenvalues-random band-miss band-hit; do
   awk -v s="$scenario" -v a="$(median "${rates[$scenario]}")" -v b="$health" \
     'BEGIN { r = a / b; printf "ratio %-12s / health = %.2f %s\n", s, r, (r >= 0.70 ? "(>= 0.70: ok)" : "(< 0.70: BELOW TARGET)") }'
 done

@@ -16,7 +16,9 @@ namespace {
 // Beyond this many queued results put() waits for the writer (bounded memory under overload).
 constexpr std::size_t kMaxQueued = 4096;
 // A batch is committed when it holds kMaxBatch results or kBatchDelay after its first one.
-constexpr std::size_t kMaxBatch = 256;
+// 128: a study waits for its last batch (docs/BENCHMARKS.md: 256 cost a 2000-evaluation study
+// ~4 % of its time, 64 more commits than it saved).
+constexpr std::size_t kMaxBatch = 128;
 constexpr std::chrono::milliseconds kBatchDelay{5};
 // How often the checkpoint thread copies committed results from the WAL into the database.
 constexpr std::chrono::milliseconds kCheckpointInterval{250};
@@ -146,10 +148,12 @@ ResultCache::ResultCache(const std::string& path)
     : path_(path),
       writer_db_(path),  // opens and migrates
       insert_(writer_db_.prepare(
-          "INSERT INTO results(key, hash, kind, model, engine, canonical, result) VALUES (?, ?, ?, ?, ?, ?, ?) "
+          "INSERT INTO results(key, hash, kind, model, engine, canonical, result, created) "
+          "VALUES (?, ?, ?, ?, ?, ?, ?, ?) "
           "ON CONFLICT(key) DO UPDATE SET hash = excluded.hash, kind = excluded.kind, model = excluded.model, "
           "engine = excluded.engine, canonical = excluded.canonical, result = excluded.result, "
           "created = excluded.created")),
+      batch_time_(writer_db_.prepare("SELECT strftime('%Y-%m-%dT%H:%M:%fZ', 'now')")),
       checkpoint_db_(path) {
   writer_db_.prepare("DELETE FROM results WHERE engine <> ?").bind(1, engine_version()).step();
   auto count = writer_db_.prepare("SELECT count(*) FROM results");
@@ -321,9 +325,11 @@ void ResultCache::write_loop() {
     std::string error;
     try {
       writer_db_.exec("BEGIN IMMEDIATE");
+      const std::string created = batch_time_.step() ? batch_time_.text(0) : std::string();  // once a batch
+      batch_time_.reset();
       for (const auto& e : batch) {
         insert_.bind(1, row_key(e->key.hash)).bind(2, e->key.hash).bind(3, e->key.kind).bind(4, e->key.model);
-        insert_.bind(5, engine_version()).bind(6, canonical_text(e->key.canonical)).bind(7, e->result).step();
+        insert_.bind(5, engine_version()).bind(6, canonical_text(e->key.canonical)).bind(7, e->result).bind(8, created).step();
         insert_.reset();
       }
       writer_db_.exec("COMMIT");

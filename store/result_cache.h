@@ -127,6 +127,7 @@ class ResultCache {
   std::vector<std::unique_ptr<Reader>> readers_;
   Database writer_db_;  // used by the writer thread only
   Statement insert_;
+  Statement batch_time_;  // the `created` of a batch's rows
   std::thread writer_;
   Database checkpoint_db_;  // used by the checkpoint thread only
   bool commits_since_checkpoint_ = false;
