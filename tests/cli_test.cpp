@@ -5,28 +5,16 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <sys/wait.h>
 
 #include "test_support.h"
 
 namespace bikestab {
 namespace {
 
-struct CliRun {
-  int status;
-  std::string out;
-};
+using test::CliRun;
 
 // Runs the CLI; stdout (and stderr when asked) captured.
-CliRun run(const std::string& args, bool with_stderr = false) {
-  const std::string cmd = std::string(BIKESTAB_BINARY) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
-  FILE* f = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = fread(buf, 1, sizeof buf, f)) out.append(buf, n);
-  const int st = pclose(f);
-  return {WEXITSTATUS(st), out};
-}
+CliRun run(const std::string& args, bool with_stderr = false) { return test::run_cli(args, with_stderr); }
 
 TEST(Cli, BandJsonGivesThePublishedCriticalSpeeds) {
   const CliRun r = run("band --bike benchmark --json");

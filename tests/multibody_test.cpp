@@ -4,7 +4,6 @@
 // nonlinear equations at states far from upright.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -567,20 +566,9 @@ TEST(MultibodyNonlinear, MirrorSymmetry) {
 // ---------------------------------------------------------------------------------------------
 // The command line: convert, and --model on the analyses.
 
-struct CliRun {
-  int status;
-  std::string out;
-};
+using test::CliRun;
 
-CliRun run(const std::string& args) {
-  const std::string cmd = std::string(BIKESTAB_BINARY) + " " + args + " 2>&1";
-  FILE* f = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = fread(buf, 1, sizeof buf, f)) out.append(buf, n);
-  const int st = pclose(f);
-  return {WEXITSTATUS(st), out};
-}
+CliRun run(const std::string& args) { return test::run_cli(args, true); }
 
 TEST(MultibodyCli, ConvertGivesALoadableBenchmarkBicycle) {
   const CliRun r = run("convert --bike sevilla-thesis --to benchmark --json");

@@ -29,8 +29,8 @@
 #include "server/server.h"
 #include "store/database.h"
 #include "store/result_cache.h"
-#include "store/sha256.h"
 #include "tests/temp_dir.h"
+#include "tests/test_support.h"
 
 // Last: httplib.h pulls in <resolv.h>, whose `_res` macro breaks Eigen headers included after it.
 #include <httplib.h>
@@ -110,16 +110,6 @@ int raw_status(const std::string& response) {
 std::string raw_body(const std::string& response) {
   const auto p = response.find("\r\n\r\n");
   return p == std::string::npos ? "" : response.substr(p + 4);
-}
-
-std::string run_cli(const std::string& args) {
-  const std::string cmd = std::string(BIKESTAB_BINARY) + " " + args + " 2>/dev/null";
-  FILE* f = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, f)) out.append(buf, n);
-  pclose(f);
-  return out;
 }
 
 // The literal text of a number field in a JSON document, as printed.
@@ -362,7 +352,7 @@ TEST_F(ServerTest, BandIsCachedAndEqualsAFreshComputation) {
 }
 
 TEST_F(ServerTest, BenchmarkBandEqualsTheCliToTheLastDigit) {
-  const std::string cli = run_cli("band --bike benchmark --json");
+  const std::string cli = test::run_cli("band --bike benchmark --json").out;
   ASSERT_NE(cli.find("weave_speed"), std::string::npos) << cli;
   auto r = post("/api/v1/band", json{{"bicycle", {{"preset", "benchmark"}}}});
   ASSERT_TRUE(r);

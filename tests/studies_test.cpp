@@ -28,6 +28,7 @@
 #include "studies/runner.h"
 #include "tests/serve_process.h"
 #include "tests/temp_dir.h"
+#include "tests/test_support.h"
 
 // Last: httplib.h pulls in <resolv.h>, whose `_res` macro breaks Eigen headers included after it.
 #include <httplib.h>
@@ -870,14 +871,9 @@ TEST_F(StudyApi, DocumentedExampleIsAccepted) {
 
 // stdout, and stderr unless `quiet`.
 std::string run_cli(const std::string& args, int* status = nullptr, bool quiet = false) {
-  const std::string cmd = std::string(BIKESTAB_BINARY) + " " + args + (quiet ? " 2>/dev/null" : " 2>&1");
-  FILE* f = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, f)) out.append(buf, n);
-  const int rc = pclose(f);
-  if (status) *status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  return out;
+  const test::CliRun r = test::run_cli(args, !quiet);
+  if (status) *status = r.status;
+  return r.out;
 }
 
 TEST(StudyCli, RunListShow) {

@@ -1,6 +1,9 @@
 // Shared test helpers: the published reference data and the tolerance tiers.
 #pragma once
 
+#include <sys/wait.h>
+
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -26,5 +29,21 @@ inline nlohmann::json reference() {
 inline long double digits(const nlohmann::json& s) { return std::stold(s.get<std::string>()); }
 
 inline const Params& preset(const std::string& name) { return find_preset(name)->params; }
+
+// The bikestab executable of this build run with `args` (a shell command line): its exit status
+// (-1 when it did not exit) and its stdout, with stderr too when `with_stderr` (else dropped).
+struct CliRun {
+  int status;
+  std::string out;
+};
+inline CliRun run_cli(const std::string& args, bool with_stderr = false) {
+  const std::string cmd = std::string(BIKESTAB_BINARY) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
+  FILE* f = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, f)) out.append(buf, n);
+  const int st = pclose(f);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
 
 }  // namespace bikestab::test
