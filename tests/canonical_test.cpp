@@ -40,10 +40,7 @@ TEST(Canonical, MassAndGravityStiffnessAreSymmetricAndMassIsPositiveDefinite) {
 // A two-mass skate: wheels of zero radius, mass and inertia. The closed form must stay finite
 // (the gyroscopic terms are zero, not 0/0).
 TEST(Canonical, ZeroRadiusWheelsGiveFiniteMatrices) {
-  Params p = test::preset("benchmark");
-  p.rR = p.rF = 0;
-  p.mR = p.mF = 0;
-  p.IRxx = p.IRyy = p.IFxx = p.IFyy = 0;
+  const Params p = test::skate();
   ASSERT_TRUE(check(p).empty());
   const Canonical m = canonical_matrices(p);
   for (const auto* A : {&m.M, &m.C1, &m.K0, &m.K2}) EXPECT_TRUE(A->allFinite());

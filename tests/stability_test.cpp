@@ -167,10 +167,7 @@ TEST(Band, SensitivitiesMatchCentralFiniteDifferences) {
 }
 
 TEST(Band, SkateWithZeroRadiusWheelsIsAnalysed) {
-  Params p = test::preset("benchmark");
-  p.rR = p.rF = 0;
-  p.mR = p.mF = 0;
-  p.IRxx = p.IRyy = p.IFxx = p.IFyy = 0;
+  const Params p = test::skate();
   ASSERT_TRUE(check(p).empty());
   expect_band_matches_scan(p, "two-mass skate");
 }

@@ -30,6 +30,16 @@ inline long double digits(const nlohmann::json& s) { return std::stold(s.get<std
 
 inline const Params& preset(const std::string& name) { return find_preset(name)->params; }
 
+// A two-mass skate: the benchmark with wheels of zero radius, mass and inertia (a realisable
+// design whose gyroscopic terms must be zero, not 0/0).
+inline Params skate() {
+  Params p = preset("benchmark");
+  p.rR = p.rF = 0;
+  p.mR = p.mF = 0;
+  p.IRxx = p.IRyy = p.IFxx = p.IFyy = 0;
+  return p;
+}
+
 // The bikestab executable of this build run with `args` (a shell command line): its exit status
 // (-1 when it did not exit) and its stdout, with stderr too when `with_stderr` (else dropped).
 struct CliRun {
