@@ -37,12 +37,18 @@ curl -sf -X POST -H 'Content-Type: application/json' -d '{"bicycle": {"preset": 
 
 echo "bench_http: $(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores, load $(cut -d" " -f1-3 /proc/loadavg), wrk -t2 -c$connections -d$duration, server --threads $server_threads, $url"
 declare -A rates
+server_cpu_ticks() { awk '{ print $14 + $15 }' "/proc/$pid/stat"; }
 for round in $(seq "$rounds"); do
   for scenario in health eigenvalues eigenvalues-random band-miss band-hit; do
     : >"$tmp/serve.log"  # the request log of one scenario at a time
+    cpu0=$(server_cpu_ticks)
     line=$(wrk -t2 -c"$connections" -d"$duration" --latency -s bench/http/api.lua "$url" -- "$scenario" | grep '^RESULT')
+    cpu1=$(server_cpu_ticks)
     rates[$scenario]+="$(sed -E 's/.* rps=([0-9.]+).*/\1/' <<<"$line") "
-    printf '%-12s round %d  %s\n' "$scenario" "$round" "${line#RESULT }"
+    requests=$(sed -E 's/.*requests=([0-9]+).*/\1/' <<<"$line")
+    # The server's CPU (user + system, all its threads) per request, in microseconds.
+    cpu_us=$(awk -v t="$((cpu1 - cpu0))" -v hz="$(getconf CLK_TCK)" -v n="$requests" 'BEGIN { printf "%.1f", t / hz * 1e6 / n }')
+    printf '%-18s round %d  %s server_cpu_us=%s\n' "$scenario" "$round" "${line#RESULT }" "$cpu_us"
   done
 done
 median() { tr ' ' '\n' <<<"$1" | grep . | sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }

@@ -12,7 +12,6 @@ add_custom_command(
   VERBATIM)
 
 add_library(bikestab_store
-  sha256.cpp
   database.cpp
   schema.cpp
   result_cache.cpp

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdint>
 
-#include "store/sha256.h"
 
 namespace bikestab::store {
 
@@ -41,7 +40,7 @@ CacheKey DesignKeys::rewrite(const Params& p) const {
     if (bits == std::bit_cast<std::uint64_t>(base_.params[i])) continue;  // a study changes a few
     for (int b = 0; b < 8; ++b) key.canonical[at_[i] + 1 + b] = static_cast<char>(bits >> (8 * b) & 0xff);
   }
-  key.hash = sha256_hex(key.canonical);
+  key.hash = key_hash(key.canonical);
   return key;
 }
 

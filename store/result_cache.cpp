@@ -7,7 +7,6 @@
 #include <cstdio>
 
 #include "store/engine_version_data.h"
-#include "store/sha256.h"
 
 namespace bikestab::store {
 
@@ -23,18 +22,20 @@ constexpr std::chrono::milliseconds kBatchDelay{5};
 // How often the checkpoint thread copies committed results from the WAL into the database.
 constexpr std::chrono::milliseconds kCheckpointInterval{250};
 // The filter is sized for 4x the rows found on open (at least 2^17), 16 bits and 8 probes per
-// hash: 0.06 % false positives at that size, growing gracefully beyond it until the next open.
+// key: 0.06 % false positives at that size, growing gracefully beyond it until the next open.
 constexpr std::size_t kFilterBitsPerRow = 16;
 constexpr int kFilterProbes = 8;
 
-// Two 64-bit numbers from the hexadecimal SHA-256 (uniform already) for double hashing.
-std::pair<std::uint64_t, std::uint64_t> filter_seeds(std::string_view hex) {
-  std::uint64_t a = 0, b = 0;
-  for (std::size_t i = 0; i < 16 && i < hex.size(); ++i)
-    a = a << 4 | static_cast<std::uint64_t>(hex[i] <= '9' ? hex[i] - '0' : hex[i] - 'a' + 10);
-  for (std::size_t i = 16; i < 32 && i < hex.size(); ++i)
-    b = b << 4 | static_cast<std::uint64_t>(hex[i] <= '9' ? hex[i] - '0' : hex[i] - 'a' + 10);
-  return {a, b | 1};
+// splitmix64's finaliser: every input bit moves every output bit.
+std::uint64_t mix64(std::uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+// Two 64-bit numbers for the filter's double hashing.
+std::pair<std::uint64_t, std::uint64_t> filter_seeds(std::uint64_t hash) {
+  return {hash, mix64(hash ^ 0x9e3779b97f4a7c15ULL) | 1};
 }
 
 // Names of a non-benchmark parametrisation come from the request: escape all but [A-Za-z0-9_]
@@ -54,13 +55,6 @@ std::string escaped(std::string_view name) {
   return out;
 }
 
-// The row's key: the first 64 bits of the hash. Two results whose hashes share them (among a
-// million rows, a chance of 3e-8 that any pair does) take turns in one row: the one replaced
-// becomes a miss, never a wrong answer, since the canonical text is compared on every lookup.
-std::int64_t row_key(std::string_view hex) {
-  return static_cast<std::int64_t>(filter_seeds(hex).first);
-}
-
 }  // namespace
 
 void append_exact(std::string& out, double x) {
@@ -76,6 +70,21 @@ std::string_view engine_version() {
 template <class... Pieces>
 void append(std::string& out, const Pieces&... pieces) {
   (out.append(std::string_view(pieces)), ...);
+}
+
+std::uint64_t key_hash(std::string_view key) {
+  // Eight bytes at a time, little-endian whatever the host, each word mixed before it is folded
+  // in (the words are independent, so the multiplications overlap).
+  auto word = [&](std::size_t i, std::size_t n) {
+    std::uint64_t w = 0;
+    for (std::size_t b = 0; b < n; ++b) w |= std::uint64_t{static_cast<unsigned char>(key[i + b])} << (8 * b);
+    return w;
+  };
+  std::uint64_t h = 0x243f6a8885a308d3ULL ^ key.size();
+  std::size_t i = 0;
+  for (; i + 8 <= key.size(); i += 8) h = (h ^ mix64(word(i, 8))) * 0x9e3779b97f4a7c15ULL;
+  if (i < key.size()) h = (h ^ mix64(word(i, key.size() - i) ^ 0xff)) * 0x9e3779b97f4a7c15ULL;
+  return mix64(h);
 }
 
 void append_key_number(std::string& out, double x) {
@@ -127,7 +136,7 @@ CacheKey result_key(std::string_view kind, const Bike& bike, Model model, std::s
     }
     t += "\n";
   }
-  key.hash = sha256_hex(t);
+  key.hash = key_hash(t);
   return key;
 }
 
@@ -148,9 +157,8 @@ ResultCache::ResultCache(const std::string& path)
     : path_(path),
       writer_db_(path),  // opens and migrates
       insert_(writer_db_.prepare(
-          "INSERT INTO results(key, hash, kind, model, engine, canonical, result, created) "
-          "VALUES (?, ?, ?, ?, ?, ?, ?, ?) "
-          "ON CONFLICT(key) DO UPDATE SET hash = excluded.hash, kind = excluded.kind, model = excluded.model, "
+          "INSERT INTO results(key, kind, model, engine, canonical, result, created) VALUES (?, ?, ?, ?, ?, ?, ?) "
+          "ON CONFLICT(key) DO UPDATE SET kind = excluded.kind, model = excluded.model, "
           "engine = excluded.engine, canonical = excluded.canonical, result = excluded.result, "
           "created = excluded.created")),
       batch_time_(writer_db_.prepare("SELECT strftime('%Y-%m-%dT%H:%M:%fZ', 'now')")),
@@ -164,7 +172,8 @@ ResultCache::ResultCache(const std::string& path)
   while (bits < 4 * rows * kFilterBitsPerRow) bits <<= 1;
   filter_.assign(bits / 64, 0);
   filter_mask_ = bits - 1;
-  for (auto all = writer_db_.prepare("SELECT hash FROM results"); all.step();) filter_add(all.text(0));
+  for (auto all = writer_db_.prepare("SELECT key FROM results"); all.step();)
+    filter_add(static_cast<std::uint64_t>(all.integer(0)));
   readers_.push_back(std::make_unique<Reader>(path));
   writer_db_.exec("PRAGMA wal_autocheckpoint = 0");  // checkpoint_loop() does it
   writer_ = std::thread([this] { write_loop(); });
@@ -201,22 +210,22 @@ void ResultCache::release_reader(std::unique_ptr<Reader> r) {
 
 void ResultCache::remember(std::shared_ptr<const Entry> e) {
   // Called with mutex_ held.
-  if (auto it = by_hash_.find(row_key(e->key.hash)); it != by_hash_.end()) {
+  if (auto it = by_hash_.find(e->key.hash); it != by_hash_.end()) {
     recent_bytes_ -= (*it->second)->bytes();
     recent_.erase(it->second);
     by_hash_.erase(it);
   }
   recent_bytes_ += e->bytes();
   recent_.push_front(std::move(e));
-  by_hash_[row_key(recent_.front()->key.hash)] = recent_.begin();
+  by_hash_[recent_.front()->key.hash] = recent_.begin();
   while (recent_bytes_ > kMemoryBytes && recent_.size() > 1) {
     recent_bytes_ -= recent_.back()->bytes();
-    by_hash_.erase(row_key(recent_.back()->key.hash));
+    by_hash_.erase(recent_.back()->key.hash);
     recent_.pop_back();
   }
 }
 
-void ResultCache::filter_add(std::string_view hash) {
+void ResultCache::filter_add(std::uint64_t hash) {
   const auto [a, b] = filter_seeds(hash);
   for (int i = 0; i < kFilterProbes; ++i) {
     const std::uint64_t bit = (a + static_cast<std::uint64_t>(i) * b) & filter_mask_;
@@ -224,7 +233,7 @@ void ResultCache::filter_add(std::string_view hash) {
   }
 }
 
-bool ResultCache::filter_may_contain(std::string_view hash) const {
+bool ResultCache::filter_may_contain(std::uint64_t hash) const {
   const auto [a, b] = filter_seeds(hash);
   for (int i = 0; i < kFilterProbes; ++i) {
     const std::uint64_t bit = (a + static_cast<std::uint64_t>(i) * b) & filter_mask_;
@@ -237,7 +246,7 @@ std::optional<std::string> ResultCache::find(const CacheKey& key) {
   std::shared_ptr<const Entry> hit;
   {
     std::lock_guard lock(mutex_);
-    if (auto it = by_hash_.find(row_key(key.hash)); it != by_hash_.end() && (*it->second)->key.canonical == key.canonical) {
+    if (auto it = by_hash_.find(key.hash); it != by_hash_.end() && (*it->second)->key.canonical == key.canonical) {
       recent_.splice(recent_.begin(), recent_, it->second);
       hit = recent_.front();
       ++stats_.hits;
@@ -253,7 +262,7 @@ std::optional<std::string> ResultCache::find(const CacheKey& key) {
   auto reader = acquire_reader();
   std::optional<std::string> out;
   try {
-    reader->select.bind(1, row_key(key.hash));
+    reader->select.bind(1, static_cast<std::int64_t>(key.hash));
     if (reader->select.step() && reader->select.text(0) == canonical_text(key.canonical)) out = reader->select.text(1);
     reader->select.reset();
   } catch (...) {
@@ -328,8 +337,9 @@ void ResultCache::write_loop() {
       const std::string created = batch_time_.step() ? batch_time_.text(0) : std::string();  // once a batch
       batch_time_.reset();
       for (const auto& e : batch) {
-        insert_.bind(1, row_key(e->key.hash)).bind(2, e->key.hash).bind(3, e->key.kind).bind(4, e->key.model);
-        insert_.bind(5, engine_version()).bind(6, canonical_text(e->key.canonical)).bind(7, e->result).bind(8, created).step();
+        insert_.bind(1, static_cast<std::int64_t>(e->key.hash)).bind(2, e->key.kind).bind(3, e->key.model);
+        insert_.bind(4, engine_version()).bind(5, canonical_text(e->key.canonical)).bind(6, e->result);
+        insert_.bind(7, created).step();
         insert_.reset();
       }
       writer_db_.exec("COMMIT");

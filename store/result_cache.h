@@ -1,5 +1,5 @@
 // The result cache: engine results (bands, matrices, sweeps, ...) stored in the SQLite
-// database under the SHA-256 of a canonical key that names everything they depend on: the
+// database under a canonical key that names everything they depend on: the
 // engine version, the kind of result, the model, every parameter of the bicycle (exact) and,
 // for sweeps, the speeds. The key is a text in which each number is a mark and its 8 bytes
 // (nothing to format, a third shorter than decimals: studies make one per evaluation); the
@@ -45,8 +45,14 @@ struct CacheKey {
   std::string kind;       // "band", "matrices", "sweep", ...
   std::string model;      // model_name()
   std::string canonical;  // the canonical key: text, numbers as kNumberMark + 8 bytes
-  std::string hash;       // sha256_hex(canonical)
+  std::uint64_t hash;     // key_hash(canonical)
 };
+
+// The 64-bit hash of a canonical key that finds its row, its entry in memory and its bits in the
+// filter. Not cryptographic (0.1 us instead of SHA-256's 0.4 on a study's 500-byte keys): equal
+// hashes are followed by a comparison of the keys, so a collision costs a miss, never a wrong
+// answer.
+std::uint64_t key_hash(std::string_view canonical);
 
 // In a canonical key a number is this byte and the 8 bytes of the double, little-endian (the
 // rest of the key is printable text, names escaped to [A-Za-z0-9_%]).
@@ -103,8 +109,8 @@ class ResultCache {
   void checkpoint_loop();
   // Makes `e` the most recent entry of the memory tier, dropping the least recent over budget.
   void remember(std::shared_ptr<const Entry> e);
-  void filter_add(std::string_view hash);
-  bool filter_may_contain(std::string_view hash) const;
+  void filter_add(std::uint64_t hash);
+  bool filter_may_contain(std::uint64_t hash) const;
   std::unique_ptr<Reader> acquire_reader();
   void release_reader(std::unique_ptr<Reader> r);
 
@@ -113,9 +119,9 @@ class ResultCache {
   std::condition_variable queued_cv_;    // the writer waits for work
   std::condition_variable progress_cv_;  // flush() and full queues wait for the writer
   Lru recent_;
-  // Into recent_, by the first 64 bits of the hash (an entry whose bits another one shares is
-  // replaced by it: a miss, as in the database).
-  std::unordered_map<std::int64_t, Lru::iterator> by_hash_;
+  // Into recent_, by key_hash (an entry whose hash another one shares is replaced by it: a
+  // miss, as in the database).
+  std::unordered_map<std::uint64_t, Lru::iterator> by_hash_;
   std::size_t recent_bytes_ = 0;
   std::vector<std::uint64_t> filter_;                // Bloom filter of the hashes in the database
   std::uint64_t filter_mask_ = 0;                    // bits - 1 (a power of two)

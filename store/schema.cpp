@@ -26,14 +26,13 @@ constexpr Migration kMigrations[] = {
     )sql"},
     {2, kStudiesMigrationSql},
     {3, R"sql(
-      -- The results looked up by the first 64 bits of their hash: an index of 8-byte keys, about
-      -- a seventh of the pages of one of 64 hexadecimal digits, so a batch of writes (random keys)
-      -- rewrites fewer of them. A cache: the rows of version 2 are dropped, not converted.
+      -- The results looked up by a 64-bit hash of their key (store/result_cache.h): an index of
+      -- 8-byte keys, about a seventh of the pages of one of 64 hexadecimal digits, so a batch of
+      -- writes (random keys) rewrites fewer of them. A cache: the rows of version 2 are dropped.
       DROP TABLE results;
       CREATE TABLE results (
         id        INTEGER PRIMARY KEY,
-        key       INTEGER NOT NULL UNIQUE, -- the first 8 bytes of sha256(canonical), big-endian, signed
-        hash      TEXT NOT NULL,           -- sha256_hex(canonical)
+        key       INTEGER NOT NULL UNIQUE, -- key_hash() of the canonical key, as a signed integer
         kind      TEXT NOT NULL,           -- band | matrices | sweep | ...
         model     TEXT NOT NULL,           -- closed-form | multibody
         engine    TEXT NOT NULL,           -- engine_version() of the build that computed it

@@ -841,7 +841,7 @@ TEST(ServeProcess, DatabaseSurvivesKillMinus9) {
     store::Database d(db);
     EXPECT_EQ(d.integrity_check(), "ok");
     EXPECT_EQ(d.schema_version(), store::latest_schema_version());
-    auto st = d.prepare("SELECT hash, canonical, result FROM results");
+    auto st = d.prepare("SELECT key, canonical, result FROM results");
     std::int64_t n = 0;
     while (st.step()) {
       ++n;
@@ -852,7 +852,7 @@ TEST(ServeProcess, DatabaseSurvivesKillMinus9) {
       const double trail = std::strtod(text.c_str() + c_at + 3, nullptr);
       const Bike bike = bike_from_json(benchmark_design(trail));
       const store::CacheKey key = store::result_key("band", bike, Model::closed_form);
-      EXPECT_EQ(st.text(0), key.hash);
+      EXPECT_EQ(st.integer(0), static_cast<std::int64_t>(key.hash));
       EXPECT_EQ(text, store::canonical_text(key.canonical));
       const Band band = stability_band(canonical_matrices(bike.params));
       const Sensitivities sens = band_sensitivities(bike.params, band);

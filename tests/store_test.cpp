@@ -1,17 +1,17 @@
-// The store: SHA-256 against published vectors, the SQLite adapter (WAL, migrations), the
-// canonical cache keys and the result cache, on real database files in a temporary directory.
+// The store: the SQLite adapter (WAL, migrations), the canonical cache keys and their hash, and
+// the result cache, on real database files in a temporary directory.
 #include <gtest/gtest.h>
 
 #include <bit>
 #include <atomic>
 #include <cmath>
+#include <set>
 #include <thread>
 
 #include "core/presets.h"
 #include "store/database.h"
 #include "store/result_cache.h"
 #include "store/schema.h"
-#include "store/sha256.h"
 #include "tests/temp_dir.h"
 
 namespace bikestab::store {
@@ -31,53 +31,6 @@ std::int64_t count_rows(Database& db, const std::string& table) {
   auto st = db.prepare("SELECT count(*) FROM " + table);
   EXPECT_TRUE(st.step());
   return st.integer(0);
-}
-
-// ---- SHA-256 ----
-
-TEST(Sha256, PublishedVectors) {
-  // FIPS 180-2, appendix B, and the NIST examples for the empty message; both the portable
-  // code and (where the CPU has them) the SHA extensions.
-  for (const bool extensions : {false, true}) {
-    EXPECT_EQ(sha256_hex("abc", extensions), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
-    EXPECT_EQ(sha256_hex("", extensions), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
-    EXPECT_EQ(sha256_hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq", extensions),
-              "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
-    EXPECT_EQ(sha256_hex("abcdefghbcdefghicdefghijdefghijkefghijklfghijklmghijklmnhijklmnoijklmnopjklmnopqklmnopqrl"
-                         "mnopqrsmnopqrstnopqrstu",
-                         extensions),
-              "cf5b16a778af8380036ce59e7b0492370b249b11e8f07a51afac45037afee9d1");
-    EXPECT_EQ(sha256_hex(std::string(1000000, 'a'), extensions),
-              "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
-  }
-}
-
-TEST(Sha256, ExtensionsAgreeWithThePortableCode) {
-  std::string data;
-  for (int n = 0; n <= 300; ++n) {
-    EXPECT_EQ(sha256(data, true), sha256(data, false)) << "length " << n;
-    data += static_cast<char>((n * 131 + 7) % 256);
-  }
-}
-
-TEST(Sha256, PaddingBoundaries) {
-  // Lengths around the 55/56 and 64-byte block boundaries; bytes i*7 mod 256. Reference digests
-  // from Python's hashlib (an independent implementation).
-  const std::pair<int, const char*> cases[] = {
-      {55, "576a1bf8d4478657e6dc4af9398544765c2a92cde28478b019235cfed315fc09"},
-      {56, "9b20501dfd1d99161c257950f3444f3e49230c351c5c8e0943ef369f85f5205d"},
-      {63, "30b345906b493f06f69444b6521113511c242f30e29840462950035043682f1e"},
-      {64, "d8bc63b4fc1156e5e7d95a418b9bf54cd3174bedbc2db40f74895349b229b3c0"},
-      {65, "1ee23b0fbcaecc1aff4a9e8f1645f35ab2c8e13609cd73b68df8b5e3f63ce073"},
-      {119, "7a6589821178918ca8d9edaba5abfc1e9b2669564f4469b66885379c1530b2c8"},
-      {120, "655250427d56b1b0eeb8497d21428704273458a01772d6881b65c0abac0f8a98"},
-  };
-  for (const auto& [n, hex] : cases) {
-    std::string data;
-    for (int i = 0; i < n; ++i) data += static_cast<char>((i * 7) % 256);
-    EXPECT_EQ(sha256_hex(data, false), hex) << "length " << n;
-    EXPECT_EQ(sha256_hex(data, true), hex) << "length " << n;
-  }
 }
 
 // ---- Database ----
@@ -156,8 +109,7 @@ TEST(Database, ReportsAnUnopenablePath) {
 TEST(ResultKey, NamesEverythingTheResultDependsOn) {
   const Bike b = benchmark();
   const CacheKey k = result_key("band", b, Model::closed_form);
-  EXPECT_EQ(k.hash, sha256_hex(k.canonical));
-  EXPECT_EQ(k.hash.size(), 64u);
+  EXPECT_EQ(k.hash, key_hash(k.canonical));
   const std::string text = canonical_text(k.canonical);
   EXPECT_NE(text.find("engine " + std::string(engine_version())), std::string::npos);
   EXPECT_NE(text.find("\nkind band\n"), std::string::npos);
@@ -167,7 +119,8 @@ TEST(ResultKey, NamesEverythingTheResultDependsOn) {
   // Every parameter, by name, with digits that read back to its exact bits; in the key, as its
   // 8 bytes behind the mark.
   for (std::size_t i = 0; i < Params::kCount; ++i) {
-    const std::string label = "\n" + std::string(kParamNames[i]) + " ";
+    std::string label = "\n";  // appended piecewise: GCC 12 gives a false -Wrestrict on "\n" + string
+    label.append(kParamNames[i]).append(" ");
     const std::size_t at = text.find(label);
     ASSERT_NE(at, std::string::npos) << kParamNames[i];
     const double x = std::strtod(text.c_str() + at + label.size(), nullptr);
@@ -185,9 +138,29 @@ TEST(ResultKey, NamesEverythingTheResultDependsOn) {
             result_key("band", b, Model::closed_form, speeds).hash);
 }
 
+// The 64-bit hash finds rows and entries; a collision costs a miss, so it must be rare: 2^18
+// keys one ulp apart in one parameter, or in the last byte of a key of any length up to 600,
+// share no hash (two random 64-bit hashes among 2^18 collide with probability 2e-9).
+TEST(KeyHash, NearbyKeysGetDistinctHashes) {
+  std::set<std::uint64_t> seen;
+  Bike b = benchmark();
+  for (int i = 0; i < (1 << 17); ++i) {
+    b.params.c = std::nextafter(b.params.c, 1.0);
+    ASSERT_TRUE(seen.insert(result_key("band", b, Model::closed_form).hash).second) << i;
+  }
+  std::string key;
+  for (int n = 0; n < 600; ++n) {
+    key += 'a';
+    for (int last = 0; last < 256 && seen.size() < (1u << 18); ++last) {
+      key.back() = static_cast<char>(last);
+      ASSERT_TRUE(seen.insert(key_hash(key)).second) << n << " " << last;
+    }
+  }
+}
+
 TEST(ResultKey, OneUlpInAnyParameterIsAnotherKey) {
   const Bike b = benchmark();
-  const std::string base = result_key("band", b, Model::closed_form).hash;
+  const std::uint64_t base = result_key("band", b, Model::closed_form).hash;
   for (std::size_t i = 0; i < Params::kCount; ++i) {
     Bike c = b;
     c.params[i] = std::nextafter(c.params[i], INFINITY);
@@ -251,9 +224,9 @@ TEST(ResultCache, AHashCollisionIsAMissNotAWrongAnswer) {
   {
     // Another text stored under the same hash, as a collision would.
     Database db(dir.file("c.db"));
-    db.prepare("UPDATE results SET canonical = ? WHERE hash = ?")
+    db.prepare("UPDATE results SET canonical = ? WHERE key = ?")
         .bind(1, canonical_text(k.canonical) + "x")
-        .bind(2, k.hash)
+        .bind(2, static_cast<std::int64_t>(k.hash))
         .step();
   }
   ResultCache cache(dir.file("c.db"));
