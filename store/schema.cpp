@@ -42,6 +42,7 @@ constexpr Migration kMigrations[] = {
       );
       CREATE INDEX results_by_engine ON results(engine);
     )sql"},
+    {4, kStudiesOwnerMigrationSql},
 };
 
 }  // namespace

@@ -1,5 +1,11 @@
 #include "store/studies_store.h"
 
+#include <signal.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+
 namespace bikestab::store {
 
 namespace {
@@ -51,9 +57,31 @@ bool transition(Database& db, const std::string& set, const std::string& where, 
   return changed(db, st);
 }
 
+std::string host_name() {
+  char buf[256] = {};
+  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
+  return buf;
+}
+
+// Whether the process `owner` ("host pid") may still be running its study.
+bool owner_alive(const std::string& owner, std::int64_t seconds_since_update) {
+  const std::size_t space = owner.rfind(' ');
+  if (space == std::string::npos) return false;
+  if (owner.substr(0, space) != host_name()) return seconds_since_update < kOwnerTimeoutSeconds;
+  const long pid = std::strtol(owner.c_str() + space + 1, nullptr, 10);
+  if (pid <= 0) return false;
+  if (pid == static_cast<long>(getpid())) return false;  // this process starts afresh: not ours any more
+  return kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+}
+
 }  // namespace
 
 StudiesStore::StudiesStore(const std::string& path) : db_(path) {}
+
+const std::string& StudiesStore::this_process() {
+  static const std::string id = host_name() + " " + std::to_string(getpid());
+  return id;
+}
 
 std::int64_t StudiesStore::create(std::string_view kind, std::string_view name, std::string_view spec,
                                   std::int64_t total) {
@@ -112,9 +140,11 @@ std::vector<std::int64_t> StudiesStore::ids_with_status(std::string_view status)
 
 bool StudiesStore::start(std::int64_t id) {
   std::lock_guard lock(mutex_);
-  return transition(
-      db_, std::string("status = 'running', attempts = attempts + 1, started = coalesce(started, ") + kNow + ")",
-      "status = 'queued'", id);
+  auto st = db_.prepare(std::string("UPDATE studies SET status = 'running', attempts = attempts + 1, owner = ?, "
+                                    "started = coalesce(started, ") +
+                        kNow + "), updated = " + kNow + " WHERE id = ? AND status = 'queued'");
+  st.bind(1, this_process()).bind(2, id);
+  return changed(db_, st);
 }
 
 void StudiesStore::progress(std::int64_t id, std::int64_t done, std::string_view best, std::int64_t cache_hits) {
@@ -147,9 +177,18 @@ bool StudiesStore::cancel(std::int64_t id) {
 
 std::int64_t StudiesStore::requeue_running() {
   std::lock_guard lock(mutex_);
-  db_.exec(std::string("UPDATE studies SET status = 'queued', updated = ") + kNow + " WHERE status = 'running'");
-  auto n = db_.prepare("SELECT changes()");
-  return n.step() ? n.integer(0) : 0;
+  std::vector<std::int64_t> gone;
+  {
+    auto st = db_.prepare(
+        "SELECT id, coalesce(owner, ''), CAST((julianday('now') - julianday(updated)) * 86400 AS INTEGER) "
+        "FROM studies "
+        "WHERE status = 'running' ORDER BY id");
+    while (st.step())
+      if (!owner_alive(st.text(1), st.integer(2))) gone.push_back(st.integer(0));
+  }
+  std::int64_t n = 0;
+  for (const std::int64_t id : gone) n += transition(db_, "status = 'queued'", "status = 'running'", id);
+  return n;
 }
 
 bool StudiesStore::requeue(std::int64_t id) {

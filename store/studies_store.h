@@ -6,6 +6,10 @@
 //   queued | running --cancel--> cancelled        (a running study then stores what it computed)
 //   running --requeue--> queued                    (server start after a crash, graceful stop)
 //
+// A running study names the process that runs it (`owner`: host and pid). A server starting on
+// the database requeues only the running studies whose process is gone: a study that
+// `bikestab study run` is running on the same file is left to it.
+//
 // Thread-safe: one connection, used under a mutex (writes are a handful per second per study;
 // the evaluations themselves go to the result cache, store/result_cache.h).
 #pragma once
@@ -45,6 +49,11 @@ inline constexpr std::string_view kStudiesMigrationSql = R"sql(
   CREATE INDEX studies_by_status ON studies(status, id);
 )sql";
 
+// Migration 4: the process that runs a study.
+inline constexpr std::string_view kStudiesOwnerMigrationSql = R"sql(
+  ALTER TABLE studies ADD COLUMN owner TEXT;  -- "host pid" of the process running it, while it runs
+)sql";
+
 struct StudyRow {
   std::int64_t id = 0;
   std::string kind, name, spec, status;
@@ -79,13 +88,22 @@ class StudiesStore {
               std::int64_t cache_hits, std::string_view result, std::string_view error);
   // queued | running -> cancelled; false when it had already ended.
   bool cancel(std::int64_t id);
-  // running -> queued (a study interrupted by a crash or a stop); returns how many.
+  // running -> queued for the studies whose process is gone: owner on this host and no longer
+  // alive, owner elsewhere and no update for kOwnerTimeout, or no owner (rows from before
+  // migration 4); returns how many.
   std::int64_t requeue_running();
   bool requeue(std::int64_t id);
+
+ // "host pid" of this process, as start() records it.
+  static const std::string& this_process();
 
  private:
   std::mutex mutex_;
   Database db_;
 };
+
+// How long a study owned by another host may go without an update before a server here takes it
+// over (its process cannot be asked whether it lives).
+inline constexpr int kOwnerTimeoutSeconds = 60;
 
 }  // namespace bikestab::store

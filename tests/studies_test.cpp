@@ -659,6 +659,55 @@ TEST(StudyJobs, TransitionsAndResumeFromTheStore) {
   EXPECT_EQ(run_stored_study(second, o).outcome, JobOutcome::not_queued);
 }
 
+// A server starting on a database requeues the running studies whose process is gone, and leaves
+// those of a live process (a `bikestab study run` on the same file) to it.
+TEST(StudyJobs, ARunningStudyOfALiveProcessIsNotTakenOver) {
+  TempDir dir;
+  const std::string db = dir.file("o.db");
+  store::StudiesStore studies(db);
+  const StudySpec spec = parse_study_spec(must_show_optimisation(10));
+  std::vector<std::int64_t> ids;
+  for (int i = 0; i < 5; ++i) {
+    ids.push_back(studies.create("optimise", "", spec_to_json(spec).dump(), 10));
+    ASSERT_TRUE(studies.start(ids.back()));
+  }
+  const std::string& me = store::StudiesStore::this_process();
+  const std::string host = me.substr(0, me.rfind(' '));
+  const pid_t live = fork();
+  if (live == 0) {
+    sleep(60);
+    _exit(0);
+  }
+  const pid_t dead = fork();
+  if (dead == 0) _exit(0);
+  waitpid(dead, nullptr, 0);
+  {
+    store::Database d(db);
+    auto set = [&](std::int64_t id, const std::string& owner, const char* updated) {
+      d.prepare(std::string("UPDATE studies SET owner = ?, updated = strftime('%Y-%m-%dT%H:%M:%fZ', 'now', '") +
+                updated + "') WHERE id = ?")
+          .bind(1, owner)
+          .bind(2, ids[static_cast<std::size_t>(id)])
+          .step();
+    };
+    set(0, host + " " + std::to_string(live), "+0 seconds");   // alive here: left running
+    set(1, host + " " + std::to_string(dead), "+0 seconds");   // gone: requeued
+    set(2, "elsewhere 123", "+0 seconds");                     // another host, updated now: left
+    set(3, "elsewhere 123", "-120 seconds");                   // another host, silent 2 min: requeued
+    d.exec("UPDATE studies SET owner = NULL WHERE id = " + std::to_string(ids[4]));  // before migration 4
+  }
+  EXPECT_EQ(studies.requeue_running(), 3);
+  EXPECT_EQ(studies.get(ids[0])->status, "running");
+  EXPECT_EQ(studies.get(ids[1])->status, "queued");
+  EXPECT_EQ(studies.get(ids[2])->status, "running");
+  EXPECT_EQ(studies.get(ids[3])->status, "queued");
+  EXPECT_EQ(studies.get(ids[4])->status, "queued");
+  kill(live, SIGKILL);
+  waitpid(live, nullptr, 0);
+  EXPECT_EQ(studies.requeue_running(), 1);  // its process ended: now it is taken over
+  EXPECT_EQ(studies.get(ids[0])->status, "queued");
+}
+
 // ---- The API ----
 
 class StudyApi : public ::testing::Test {
