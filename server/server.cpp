@@ -97,7 +97,7 @@ struct Server::Impl {
   explicit Impl(Options o)
       : options(std::move(o)),
         log(options.log ? options.log : to_stderr),
-        cache(options.db_path),
+        cache(options.db_path, options.cache_rows),
         studies(options.db_path, cache, options.studies, log),
         ctx{cache, log, &studies} {
     for (const Route& r : api_routes()) {

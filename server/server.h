@@ -11,6 +11,7 @@
 #include <string>
 
 #include "server/study_workers.h"
+#include "store/result_cache.h"
 
 namespace bikestab::server {
 
@@ -18,6 +19,7 @@ struct Options {
   std::string host = "127.0.0.1";  // loopback unless asked otherwise
   int port = 8080;                 // 0: any free port (see Server::port())
   std::string db_path = "./var/bikestab.db";
+  std::int64_t cache_rows = store::ResultCache::kDefaultMaxRows;  // results the database keeps
   int threads = 0;                                 // worker threads (one per open connection); 0: kDefaultThreads
   std::string web_dir = BIKESTAB_DEFAULT_WEB_DIR;  // built web assets; a placeholder page if absent
   // Receives each log line (a JSON object, no newline); default: stderr.

@@ -153,8 +153,9 @@ struct ResultCache::Reader {
   Statement select;
 };
 
-ResultCache::ResultCache(const std::string& path)
+ResultCache::ResultCache(const std::string& path, std::int64_t max_rows)
     : path_(path),
+      max_rows_(max_rows),
       writer_db_(path),  // opens and migrates
       insert_(writer_db_.prepare(
           "INSERT INTO results(key, kind, model, engine, canonical, result, created) VALUES (?, ?, ?, ?, ?, ?, ?) "
@@ -162,7 +163,12 @@ ResultCache::ResultCache(const std::string& path)
           "engine = excluded.engine, canonical = excluded.canonical, result = excluded.result, "
           "created = excluded.created")),
       batch_time_(writer_db_.prepare("SELECT strftime('%Y-%m-%dT%H:%M:%fZ', 'now')")),
+      // Row ids grow with every insert (an update keeps its row's), so the newest rows are the
+      // highest ids: one range delete on the primary key, usually of nothing.
+      trim_(writer_db_.prepare("DELETE FROM results WHERE id <= (SELECT max(id) FROM results) - ?")),
       checkpoint_db_(path) {
+  if (max_rows < 1)
+    throw StoreError("the result cache must keep at least 1 row (asked for " + std::to_string(max_rows) + ")");
   writer_db_.prepare("DELETE FROM results WHERE engine <> ?").bind(1, engine_version()).step();
   auto count = writer_db_.prepare("SELECT count(*) FROM results");
   const auto rows = static_cast<std::size_t>(count.step() ? count.integer(0) : 0);
@@ -342,10 +348,13 @@ void ResultCache::write_loop() {
         insert_.bind(7, created).step();
         insert_.reset();
       }
+      trim_.bind(1, max_rows_).step();
+      trim_.reset();
       writer_db_.exec("COMMIT");
     } catch (const std::exception& ex) {
       error = ex.what();
       insert_.reset();
+      trim_.reset();
       try {
         writer_db_.exec("ROLLBACK");
       } catch (const std::exception&) {

@@ -84,8 +84,13 @@ class ResultCache {
     std::string last_error;
   };
 
-  // Opens (and migrates) the database; drops results of other engine versions.
-  explicit ResultCache(const std::string& path);
+  // Rows the database keeps by default: the newest, the older ones are deleted as new ones are
+  // committed (a band row is ~2.4 kB, so ~2.4 GB at most).
+  static constexpr std::int64_t kDefaultMaxRows = 1'000'000;
+
+  // Opens (and migrates) the database; drops results of other engine versions. The database
+  // keeps the `max_rows` results written last (>= 1).
+  explicit ResultCache(const std::string& path, std::int64_t max_rows = kDefaultMaxRows);
   ~ResultCache();  // commits what is queued
   ResultCache(const ResultCache&) = delete;
   ResultCache& operator=(const ResultCache&) = delete;
@@ -115,6 +120,7 @@ class ResultCache {
   void release_reader(std::unique_ptr<Reader> r);
 
   std::string path_;
+  std::int64_t max_rows_;
   mutable std::mutex mutex_;
   std::condition_variable queued_cv_;    // the writer waits for work
   std::condition_variable progress_cv_;  // flush() and full queues wait for the writer
@@ -134,6 +140,7 @@ class ResultCache {
   Database writer_db_;  // used by the writer thread only
   Statement insert_;
   Statement batch_time_;  // the `created` of a batch's rows
+  Statement trim_;        // deletes all but the newest max_rows rows
   std::thread writer_;
   Database checkpoint_db_;  // used by the checkpoint thread only
   bool commits_since_checkpoint_ = false;

@@ -217,6 +217,39 @@ void store_committed(const std::string& db, const CacheKey& k, const std::string
   cache.flush();
 }
 
+// The database keeps the newest max_rows results: older ones are gone from the file (and so miss
+// once they have left memory, in a cache opened afresh), newer ones stay, repeated puts keep one row.
+TEST(ResultCache, KeepsTheNewestRowsUpToItsLimit) {
+  TempDir dir;
+  std::vector<CacheKey> keys;
+  for (int i = 0; i < 50; ++i) {
+    Bike b = benchmark();
+    b.params.c = 0.05 + 0.001 * i;
+    keys.push_back(result_key("band", b, Model::closed_form));
+  }
+  {
+    ResultCache cache(dir.file("t.db"), 20);
+    for (int i = 0; i < 50; ++i) {
+      cache.put(keys[static_cast<std::size_t>(i)], "{\"i\":" + std::to_string(i) + "}");
+      if (i % 7 == 0) cache.flush();  // several batches
+    }
+    cache.put(keys[49], R"({"i":49})");  // again: an update, not a new row
+    cache.flush();
+    EXPECT_EQ(cache.committed_rows(), 20);
+  }
+  ResultCache reopened(dir.file("t.db"), 20);
+  for (int i = 0; i < 50; ++i) {
+    const auto hit = reopened.find(keys[static_cast<std::size_t>(i)]);
+    if (i < 30) {
+      EXPECT_FALSE(hit) << i;
+    } else {
+      ASSERT_TRUE(hit) << i;
+      EXPECT_EQ(*hit, "{\"i\":" + std::to_string(i) + "}");
+    }
+  }
+  EXPECT_THROW(ResultCache(dir.file("u.db"), 0), StoreError);
+}
+
 TEST(ResultCache, AHashCollisionIsAMissNotAWrongAnswer) {
   TempDir dir;
   const CacheKey k = result_key("band", benchmark(), Model::closed_form);
