@@ -98,8 +98,8 @@ class Checker {
     const double largest = *std::max_element(I.begin(), I.end());
     if (largest > (sum - largest) * (1 + kEqualitySlack)) {
       const std::size_t field = (largest == Iyy) ? yy : (Ixx >= Izz ? xx : zz);
-      fail(field, "principal moments of the " + tensor() + " (" + format_number(I1) + ", " + format_number(Iyy) +
-                      ", " + format_number(I3) +
+      fail(field, "principal moments of the " + tensor() + " (" + format_number(I1) + ", " + format_number(Iyy) + ", " +
+                      format_number(I3) +
                       ") break the triangle inequality: the largest must not exceed the sum of the other two");
     }
   }
@@ -166,13 +166,19 @@ std::optional<std::size_t> param_index(std::string_view name) {
   return std::nullopt;
 }
 
-std::string_view param_unit(std::size_t i) { return kMeta.at(i).unit; }
-std::string_view param_meaning(std::size_t i) { return kMeta.at(i).meaning; }
+std::string_view param_unit(std::size_t i) {
+  return kMeta.at(i).unit;
+}
+std::string_view param_meaning(std::size_t i) {
+  return kMeta.at(i).meaning;
+}
 
 ValidationError::ValidationError(std::vector<FieldError> errors)
     : std::runtime_error(join(errors)), errors_(std::move(errors)) {}
 
-std::vector<FieldError> check(const Params& p) { return Checker(p).run(); }
+std::vector<FieldError> check(const Params& p) {
+  return Checker(p).run();
+}
 
 void validate(const Params& p) {
   auto errors = check(p);

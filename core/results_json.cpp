@@ -15,7 +15,9 @@ constexpr std::string_view kMatricesConvention =
     "(x forward, z down)";
 
 // x + 0.0 turns a negative zero into +0, which reads better and compares equal.
-double tidy(double x) { return x + 0.0; }
+double tidy(double x) {
+  return x + 0.0;
+}
 
 void matrix(JsonWriter& w, std::string_view name, const Mat2<double>& A) {
   w.key(name).begin_array();
@@ -25,8 +27,10 @@ void matrix(JsonWriter& w, std::string_view name, const Mat2<double>& A) {
 
 void optional(JsonWriter& w, std::string_view name, const std::optional<double>& x) {
   w.key(name);
-  if (x) w.number(*x);
-  else w.null();
+  if (x)
+    w.number(*x);
+  else
+    w.null();
 }
 
 // Keys in sorted order: "model" and "parametrisation" go where they sort among a result's own.
@@ -173,8 +177,10 @@ std::string result_text(const Band& b, const Sensitivities* s, const ResultTags*
   w.key("stable_intervals").begin_array();
   for (const auto& iv : b.stable_intervals) {
     w.begin_array().number(iv.lo);
-    if (iv.hi) w.number(*iv.hi);
-    else w.null();
+    if (iv.hi)
+      w.number(*iv.hi);
+    else
+      w.null();
     w.end_array();
   }
   w.end_array();
@@ -184,10 +190,18 @@ std::string result_text(const Band& b, const Sensitivities* s, const ResultTags*
   return out;
 }
 
-nlohmann::json to_json(const Canonical& m) { return nlohmann::json::parse(result_text(m)); }
-nlohmann::json to_json(const EigenResult& r) { return nlohmann::json::parse(result_text(r)); }
-nlohmann::json to_json(const Sweep& s) { return nlohmann::json::parse(result_text(s)); }
-nlohmann::json to_json(const Band& b, const Sensitivities* s) { return nlohmann::json::parse(result_text(b, s)); }
+nlohmann::json to_json(const Canonical& m) {
+  return nlohmann::json::parse(result_text(m));
+}
+nlohmann::json to_json(const EigenResult& r) {
+  return nlohmann::json::parse(result_text(r));
+}
+nlohmann::json to_json(const Sweep& s) {
+  return nlohmann::json::parse(result_text(s));
+}
+nlohmann::json to_json(const Band& b, const Sensitivities* s) {
+  return nlohmann::json::parse(result_text(b, s));
+}
 
 std::string describe(const Band& b) {
   if (b.stable_intervals.empty()) return "never self-stable";
@@ -195,8 +209,10 @@ std::string describe(const Band& b) {
   for (std::size_t i = 0; i < b.stable_intervals.size(); ++i) {
     const auto& iv = b.stable_intervals[i];
     if (i > 0) out += " and ";
-    if (iv.hi) out += "from " + fixed4(iv.lo) + " to " + fixed4(*iv.hi) + " m/s";
-    else out += "above " + fixed4(iv.lo) + " m/s (no upper limit)";
+    if (iv.hi)
+      out += "from " + fixed4(iv.lo) + " to " + fixed4(*iv.hi) + " m/s";
+    else
+      out += "above " + fixed4(iv.lo) + " m/s (no upper limit)";
   }
   return out;
 }

@@ -295,8 +295,7 @@ ApiReply post_sweep(const ApiRequest& rq, ApiContext& ctx) {
   const Design d = design_of(body, errors, [&] {
     if (body.contains("speeds")) speeds = errors.attempt([&] { return speeds_field(body["speeds"]); });
   });
-  return cached(ctx, store::result_key("sweep", d.bike, d.model, *speeds),
-                [&] {
+  return cached(ctx, store::result_key("sweep", d.bike, d.model, *speeds), [&] {
     const ResultTags tags = tags_of(d);
     return result_text(sweep(linearised(d), *speeds), &tags);
   });

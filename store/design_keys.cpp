@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdint>
 
-
 namespace bikestab::store {
 
 DesignKeys::DesignKeys(std::string kind, const Bike& base, Model model, std::vector<double> speeds)

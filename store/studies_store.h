@@ -94,7 +94,7 @@ class StudiesStore {
   std::int64_t requeue_running();
   bool requeue(std::int64_t id);
 
- // "host pid" of this process, as start() records it.
+  // "host pid" of this process, as start() records it.
   static const std::string& this_process();
 
  private:

@@ -20,9 +20,15 @@ using nlohmann::json;
 
 // ---- The reference: nlohmann trees ----
 
-double tidy(double x) { return x + 0.0; }
-json ref_matrix(const Mat2<double>& A) { return json::array({{A(0, 0), A(0, 1)}, {A(1, 0), A(1, 1)}}); }
-json ref_optional(const std::optional<double>& x) { return x ? json(*x) : json(nullptr); }
+double tidy(double x) {
+  return x + 0.0;
+}
+json ref_matrix(const Mat2<double>& A) {
+  return json::array({{A(0, 0), A(0, 1)}, {A(1, 0), A(1, 1)}});
+}
+json ref_optional(const std::optional<double>& x) {
+  return x ? json(*x) : json(nullptr);
+}
 json ref_component(std::complex<double> z) {
   return {{"re", tidy(z.real())}, {"im", tidy(z.imag())}, {"amplitude", std::abs(z)}, {"phase", tidy(std::arg(z))}};
 }
@@ -167,9 +173,27 @@ TEST(ResultsJson, MissingCurvePointsAreNull) {
 // nlohmann picks (fixed for decimal exponents -4 < n <= 15, else d.ddde+XX).
 TEST(JsonWriter, NumbersReadBackExactlyInNlohmannNotation) {
   std::mt19937_64 rng(20261214);
-  std::vector<double> xs = {0.0,   -0.0,   1.0,    -1.0,     5.0,     0.1,   1e-4,  1e-5,   1.5e-7,
-                            1e15,  1e16,   123456789012345.0, 1234567890123456.0, 1e300, 5e-324,
-                            2.5e-308, 9.81, 4.29238253634111, -0.5, 1e22, 3.0e-5};
+  std::vector<double> xs = {0.0,
+                            -0.0,
+                            1.0,
+                            -1.0,
+                            5.0,
+                            0.1,
+                            1e-4,
+                            1e-5,
+                            1.5e-7,
+                            1e15,
+                            1e16,
+                            123456789012345.0,
+                            1234567890123456.0,
+                            1e300,
+                            5e-324,
+                            2.5e-308,
+                            9.81,
+                            4.29238253634111,
+                            -0.5,
+                            1e22,
+                            3.0e-5};
   for (int i = 0; i < 200000; ++i) {
     double x = std::bit_cast<double>(rng());
     if (!std::isfinite(x)) continue;
@@ -198,9 +222,9 @@ TEST(JsonWriter, NumbersReadBackExactlyInNlohmannNotation) {
 }
 
 TEST(JsonWriter, StringsAreEscapedAsNlohmannEscapesThem) {
-  for (const std::string& s : {std::string("plain"), std::string("quote \" and \\ backslash"),
-                              std::string("tab\tnew\nline\r\b\f"), std::string("\x01\x1f control"),
-                              std::string("ünïcode stays")}) {
+  for (const std::string& s :
+       {std::string("plain"), std::string("quote \" and \\ backslash"), std::string("tab\tnew\nline\r\b\f"),
+        std::string("\x01\x1f control"), std::string("ünïcode stays")}) {
     std::string text;
     append_json_string(text, s);
     EXPECT_EQ(text, json(s).dump());
@@ -210,7 +234,16 @@ TEST(JsonWriter, StringsAreEscapedAsNlohmannEscapesThem) {
 TEST(JsonWriter, NestedContainersGetTheirCommas) {
   std::string out;
   JsonWriter w(out);
-  w.begin_object().key("a").begin_array().number(1).begin_array().end_array().begin_object().end_object().null().end_array();
+  w.begin_object()
+      .key("a")
+      .begin_array()
+      .number(1)
+      .begin_array()
+      .end_array()
+      .begin_object()
+      .end_object()
+      .null()
+      .end_array();
   w.key("b").boolean(false).key("c").integer(-3).key("d").string("x").end_object();
   EXPECT_EQ(out, R"({"a":[1.0,[],{},null],"b":false,"c":-3,"d":"x"})");
   EXPECT_EQ(json::parse(out).dump(), out);

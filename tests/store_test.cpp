@@ -2,8 +2,8 @@
 // the result cache, on real database files in a temporary directory.
 #include <gtest/gtest.h>
 
-#include <bit>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <set>
 #include <thread>
@@ -115,7 +115,7 @@ TEST(ResultKey, NamesEverythingTheResultDependsOn) {
   EXPECT_NE(text.find("\nkind band\n"), std::string::npos);
   EXPECT_NE(text.find("\nmodel closed-form\n"), std::string::npos);
   EXPECT_NE(text.find("\nlam 0.3141592653589793\n"), std::string::npos) << text;  // shortest exact digits
-  EXPECT_EQ(result_key("band", b, Model::closed_form).canonical, k.canonical);  // deterministic
+  EXPECT_EQ(result_key("band", b, Model::closed_form).canonical, k.canonical);    // deterministic
   // Every parameter, by name, with digits that read back to its exact bits; in the key, as its
   // 8 bytes behind the mark.
   for (std::size_t i = 0; i < Params::kCount; ++i) {

@@ -690,10 +690,10 @@ TEST(StudyJobs, ARunningStudyOfALiveProcessIsNotTakenOver) {
           .bind(2, ids[static_cast<std::size_t>(id)])
           .step();
     };
-    set(0, host + " " + std::to_string(live), "+0 seconds");   // alive here: left running
-    set(1, host + " " + std::to_string(dead), "+0 seconds");   // gone: requeued
-    set(2, "elsewhere 123", "+0 seconds");                     // another host, updated now: left
-    set(3, "elsewhere 123", "-120 seconds");                   // another host, silent 2 min: requeued
+    set(0, host + " " + std::to_string(live), "+0 seconds");  // alive here: left running
+    set(1, host + " " + std::to_string(dead), "+0 seconds");  // gone: requeued
+    set(2, "elsewhere 123", "+0 seconds");                    // another host, updated now: left
+    set(3, "elsewhere 123", "-120 seconds");                  // another host, silent 2 min: requeued
     d.exec("UPDATE studies SET owner = NULL WHERE id = " + std::to_string(ids[4]));  // before migration 4
   }
   EXPECT_EQ(studies.requeue_running(), 3);

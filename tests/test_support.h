@@ -26,9 +26,13 @@ inline nlohmann::json reference() {
   return nlohmann::json::parse(in);
 }
 
-inline long double digits(const nlohmann::json& s) { return std::stold(s.get<std::string>()); }
+inline long double digits(const nlohmann::json& s) {
+  return std::stold(s.get<std::string>());
+}
 
-inline const Params& preset(const std::string& name) { return find_preset(name)->params; }
+inline const Params& preset(const std::string& name) {
+  return find_preset(name)->params;
+}
 
 // A two-mass skate: the benchmark with wheels of zero radius, mass and inertia (a realisable
 // design whose gyroscopic terms must be zero, not 0/0).
