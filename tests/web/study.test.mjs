@@ -99,13 +99,15 @@ run('study', async (t) => {
     return (st === 'running' && Number(bar.dataset.done) > 0 && Number(bar.dataset.done) < 40000)
       || ['succeeded', 'failed', 'cancelled'].includes(st);
   });
+  // What it shows while it runs is read first and Cancel clicked at once: the whole sweep takes
+  // about 2 s, and a screenshot in between could outlast it.
   const live = await page.locator('#study-bar').evaluate((b) => ({ done: Number(b.dataset.done), total: Number(b.dataset.total), value: b.value, max: b.max }));
-  t.check('the progress bar shows a running study part way', live.done > 0 && live.done < 40000 && live.total === 40000 && live.value === live.done, JSON.stringify(live));
   const progressText = await t.text('#study-progress-text');
+  const cancelVisible = await page.locator('#study-cancel').isVisible();
+  if (cancelVisible) await page.locator('#study-cancel').click();
+  t.check('the progress bar shows a running study part way', live.done > 0 && live.done < 40000 && live.total === 40000 && live.value === live.done, JSON.stringify(live));
   t.check('the progress text counts the evaluations', /^running: \d+ of 40000 evaluations/.test(progressText), progressText);
-  t.check('a Cancel button is offered while it runs', await page.locator('#study-cancel').isVisible());
-  await t.shot('sweep-running', page.locator('#studies-panel'));
-  await page.locator('#study-cancel').click();
+  t.check('a Cancel button is offered while it runs', cancelVisible);
   await page.waitForFunction(() => ['succeeded', 'failed', 'cancelled'].includes(document.getElementById('study-progress').dataset.status)
     && document.body.dataset.busy === '0');
   const ended = await page.locator('#study-progress').getAttribute('data-status');
