@@ -12,7 +12,6 @@ namespace {
 
 using nlohmann::json;
 
-std::string show(const json& v) { return v.dump(); }
 
 [[noreturn]] void fail(std::string field, std::string value, std::string message) {
   throw ValidationError({{std::move(field), std::move(value), std::move(message)}});
@@ -20,21 +19,21 @@ std::string show(const json& v) { return v.dump(); }
 
 double number(const json& v, const std::string& field, std::vector<FieldError>& errors) {
   if (!v.is_number()) {
-    errors.push_back({field, show(v), "must be a number"});
+    errors.push_back({field, json_text(v), "must be a number"});
     return 0;
   }
   const double x = v.get<double>();
-  if (!std::isfinite(x)) errors.push_back({field, show(v), "must be a finite number"});
+  if (!std::isfinite(x)) errors.push_back({field, json_text(v), "must be a finite number"});
   return x;
 }
 
 void require_object(const json& j, const std::string& field) {
-  if (!j.is_object()) fail(field.empty() ? "bicycle" : field, show(j), "must be a JSON object");
+  if (!j.is_object()) fail(field.empty() ? "bicycle" : field, json_text(j), "must be a JSON object");
 }
 
 void allow_only(const json& j, const std::set<std::string>& keys, const std::string& prefix) {
   for (const auto& [k, v] : j.items())
-    if (!keys.count(k)) fail(prefix + k, show(v), "unknown field");
+    if (!keys.count(k)) fail(prefix + k, json_text(v), "unknown field");
 }
 
 }  // namespace
@@ -47,11 +46,11 @@ Params parse_parameters(const json& obj, const std::string& prefix) {
   for (const auto& [key, value] : obj.items()) {
     const auto idx = param_index(key);
     if (!idx) {
-      errors.push_back({prefix + key, show(value), "unknown field (expected one of the 26 benchmark parameters)"});
+      errors.push_back({prefix + key, json_text(value), "unknown field (expected one of the 26 benchmark parameters)"});
       continue;
     }
     if (seen[*idx]) {
-      errors.push_back({prefix + key, show(value), "given twice (lam and lambda are the same parameter)"});
+      errors.push_back({prefix + key, json_text(value), "given twice (lam and lambda are the same parameter)"});
       continue;
     }
     seen[*idx] = true;
@@ -69,9 +68,9 @@ Bike bike_from_json(const json& j) {
   if (j.contains("preset")) {
     allow_only(j, {"preset", "overrides"}, "");
     const json& name = j["preset"];
-    if (!name.is_string()) fail("preset", show(name), "must be a preset name (a string)");
+    if (!name.is_string()) fail("preset", json_text(name), "must be a preset name (a string)");
     const Preset* preset = find_preset(name.get<std::string>());
-    if (!preset) fail("preset", show(name), "unknown preset; GET /api/v1/bicycles or `bikestab presets` lists them");
+    if (!preset) fail("preset", json_text(name), "unknown preset; GET /api/v1/bicycles or `bikestab presets` lists them");
     bike.name = preset->name;
     bike.parametrisation = preset->parametrisation;
     bike.params = preset->params;
@@ -85,13 +84,13 @@ Bike bike_from_json(const json& j) {
         if (bike.parametrisation == "benchmark") {
           const auto idx = param_index(key);
           if (!idx) {
-            errors.push_back({field, show(value), "unknown parameter"});
+            errors.push_back({field, json_text(value), "unknown parameter"});
             continue;
           }
           bike.params[*idx] = number(value, field, errors);
         } else {
           if (!bike.values.count(key)) {
-            errors.push_back({field, show(value), "unknown " + bike.parametrisation + " parameter"});
+            errors.push_back({field, json_text(value), "unknown " + bike.parametrisation + " parameter"});
             continue;
           }
           bike.values[key] = number(value, field, errors);
@@ -105,7 +104,7 @@ Bike bike_from_json(const json& j) {
     if (j.contains("parametrisation")) {
       const json& kind = j["parametrisation"];
       if (!kind.is_string() || (kind != "benchmark" && kind != "sevilla"))
-        fail("parametrisation", show(kind), "must be \"benchmark\" or \"sevilla\"");
+        fail("parametrisation", json_text(kind), "must be \"benchmark\" or \"sevilla\"");
       bike.parametrisation = kind.get<std::string>();
     }
     if (bike.parametrisation == "benchmark") {
@@ -117,7 +116,7 @@ Bike bike_from_json(const json& j) {
       if (!errors.empty()) throw ValidationError(std::move(errors));
     }
   } else {
-    fail("bicycle", show(j), "must hold \"preset\" or \"parameters\"");
+    fail("bicycle", json_text(j), "must hold \"preset\" or \"parameters\"");
   }
   if (bike.parametrisation == "benchmark") validate(bike.params);
   else multibody::validate(multibody::sevilla_from_values(bike.values));
@@ -128,6 +127,10 @@ json params_to_json(const Params& p) {
   json out = json::object();
   for (std::size_t i = 0; i < Params::kCount; ++i) out[std::string(kParamNames[i])] = p[i];
   return out;
+}
+
+std::string json_text(const json& v) {
+  return v.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
 }  // namespace bikestab

@@ -33,4 +33,8 @@ Bike bike_from_json(const nlohmann::json& j);
 
 nlohmann::json params_to_json(const Params& p);
 
+// A JSON value as error messages and log lines show it: compact, any invalid UTF-8 from a
+// request replaced rather than thrown on.
+std::string json_text(const nlohmann::json& v);
+
 }  // namespace bikestab

@@ -77,6 +77,40 @@ class ValidationError : public std::runtime_error {
   std::vector<FieldError> errors_;
 };
 
+// The broken rules of several fields, collected so that they are reported together (one
+// ValidationError for all of them).
+class FieldErrors {
+ public:
+  void add(std::string field, std::string value, std::string message) {
+    list_.push_back({std::move(field), std::move(value), std::move(message)});
+  }
+  // The errors of `e`, each field name prefixed.
+  void add(const ValidationError& e, const std::string& prefix = "") {
+    for (FieldError err : e.errors()) {
+      err.field = prefix + err.field;
+      list_.push_back(std::move(err));
+    }
+  }
+  // f(), or nullopt with the errors of the ValidationError it threw.
+  template <class F>
+  auto attempt(F&& f) -> std::optional<decltype(f())> {
+    try {
+      return f();
+    } catch (const ValidationError& e) {
+      add(e);
+      return std::nullopt;
+    }
+  }
+  bool empty() const { return list_.empty(); }
+  std::size_t size() const { return list_.size(); }
+  void throw_if_any() {
+    if (!list_.empty()) throw ValidationError(std::move(list_));
+  }
+
+ private:
+  std::vector<FieldError> list_;
+};
+
 // Every rule a realisable Whipple bicycle must satisfy; empty when the design is valid.
 // Rules: finite numbers; mB, mH > 0; mR, mF >= 0; w > 0; |lam| < pi/2; g > 0; zB, zH < 0
 // (mass centres above the ground, z down); B and H inertia tensors positive definite with

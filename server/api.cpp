@@ -20,39 +20,14 @@ using nlohmann::json;
 
 // ---- Reading requests ----
 
-std::string text_of(const json& v) {
-  return v.dump(-1, ' ', false, json::error_handler_t::replace);
-}
-
-// Validation errors of several fields, reported together.
-class Errors {
- public:
-  template <class F>
-  auto attempt(F&& f) -> std::optional<decltype(f())> {
-    try {
-      return f();
-    } catch (const ValidationError& e) {
-      list_.insert(list_.end(), e.errors().begin(), e.errors().end());
-      return std::nullopt;
-    }
-  }
-  void add(std::string field, std::string value, std::string message) {
-    list_.push_back({std::move(field), std::move(value), std::move(message)});
-  }
-  void throw_if_any() {
-    if (!list_.empty()) throw ValidationError(std::move(list_));
-  }
-
- private:
-  std::vector<FieldError> list_;
-};
+using Errors = FieldErrors;
 
 // The body as a JSON object. Unknown and missing fields go to `errors`, to be reported with
 // the errors of the fields that are there.
 json request_object(std::string_view body, std::initializer_list<std::string_view> required,
                     std::initializer_list<std::string_view> optional, Errors& errors) {
   json j = parse_request_json(body, kMaxJsonDepth);
-  if (!j.is_object()) throw ValidationError({{"body", text_of(j), "must be a JSON object"}});
+  if (!j.is_object()) throw ValidationError({{"body", json_text(j), "must be a JSON object"}});
   std::string allowed;
   for (auto list : {required, optional})
     for (auto f : list) allowed.append(allowed.empty() ? "" : ", ").append(f);
@@ -60,7 +35,7 @@ json request_object(std::string_view body, std::initializer_list<std::string_vie
     bool known = false;
     for (auto list : {required, optional})
       for (auto f : list) known = known || key == f;
-    if (!known) errors.add(key, text_of(value), "unknown field (allowed: " + allowed + ")");
+    if (!known) errors.add(key, json_text(value), "unknown field (allowed: " + allowed + ")");
   }
   for (auto f : required)
     if (!j.contains(f)) errors.add(std::string(f), "missing", "required field");
@@ -68,7 +43,7 @@ json request_object(std::string_view body, std::initializer_list<std::string_vie
 }
 
 double number_field(const json& v, const std::string& field) {
-  if (!v.is_number()) throw ValidationError({{field, text_of(v), "must be a number"}});
+  if (!v.is_number()) throw ValidationError({{field, json_text(v), "must be a number"}});
   return v.get<double>();
 }
 
@@ -112,7 +87,7 @@ Bike bicycle_field(const json& bicycle) {
 std::optional<Model> model_field(const json& body) {
   if (!body.contains("model")) return std::nullopt;
   const json& m = body["model"];
-  if (!m.is_string()) throw ValidationError({{"model", text_of(m), "must be \"closed-form\" or \"multibody\""}});
+  if (!m.is_string()) throw ValidationError({{"model", json_text(m), "must be \"closed-form\" or \"multibody\""}});
   return parse_model(m.get<std::string>(), "model");
 }
 
@@ -166,11 +141,11 @@ std::vector<double> speeds_field(const json& s) {
   }
   if (!s.is_object())
     throw ValidationError(
-        {{"speeds", text_of(s), "must be {\"from\": a, \"to\": b, \"step\": s} or an array of speeds"}});
+        {{"speeds", json_text(s), "must be {\"from\": a, \"to\": b, \"step\": s} or an array of speeds"}});
   Errors errors;
   for (const auto& [key, value] : s.items())
     if (key != "from" && key != "to" && key != "step")
-      errors.add("speeds." + key, text_of(value), "unknown field (allowed: from, to, step)");
+      errors.add("speeds." + key, json_text(value), "unknown field (allowed: from, to, step)");
   for (const char* f : {"from", "to", "step"})
     if (!s.contains(f)) errors.add(std::string("speeds.") + f, "missing", "required field");
   errors.throw_if_any();

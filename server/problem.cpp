@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/bike_json.h"
+
 namespace bikestab::server {
 
 namespace {
@@ -64,7 +66,7 @@ std::string problem_body(const Problem& p, const std::string& instance) {
     j["errors"] = std::move(list);
   }
   // replace: a field name or value may hold invalid UTF-8 from the request.
-  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  return json_text(j);
 }
 
 }  // namespace bikestab::server

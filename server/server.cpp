@@ -8,6 +8,7 @@
 #include <mutex>
 #include <thread>
 
+#include "core/bike_json.h"
 #include "server/api.h"
 #include "server/problem.h"
 #include "store/result_cache.h"
@@ -191,7 +192,7 @@ bool Server::Impl::read_body(const httplib::Request& req, httplib::Response& res
 void Server::Impl::log_request(const httplib::Request& req, const httplib::Response& res) {
   // Formatted by hand (this runs once per request); strings from the request are escaped by
   // nlohmann, invalid UTF-8 replaced.
-  auto quoted = [](const std::string& text) { return json(text).dump(-1, ' ', false, json::error_handler_t::replace); };
+  auto quoted = [](const std::string& text) { return json_text(json(text)); };
   char duration[32] = "null";  // null: refused before routing (bad request line, URI too long)
   if (t_request_start != Clock::time_point{})
     std::snprintf(duration, sizeof duration, "%.3f",
@@ -261,8 +262,7 @@ void Server::Impl::configure() {
       what = e.what();
     } catch (...) {
     }
-    log(json{{"event", "internal-error"}, {"path", req.path}, {"error", what}}.dump(-1, ' ', false,
-                                                                                    json::error_handler_t::replace));
+    log(json_text(json{{"event", "internal-error"}, {"path", req.path}, {"error", what}}));
     res.headers.erase("X-Bikestab-Cache");
     set_problem(res, status_problem(500, "internal error: " + what), req.path);
   });

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
+#include "core/bike_json.h"
 #include "server/problem.h"
 #include "studies/job.h"
 
@@ -85,12 +86,10 @@ void StudyWorkers::work() {
     try {
       const studies::JobReport r = studies::run_stored_study(id, o);
       if (r.outcome == studies::JobOutcome::failed)
-        log_(json{{"event", "study-failed"}, {"id", id}, {"error", r.error}}.dump(-1, ' ', false,
-                                                                                  json::error_handler_t::replace));
+        log_(json_text(json{{"event", "study-failed"}, {"id", id}, {"error", r.error}}));
     } catch (const std::exception& e) {
       // The database itself failed: the study stays as it is (a restart resumes it).
-      log_(json{{"event", "study-error"}, {"id", id}, {"error", e.what()}}.dump(-1, ' ', false,
-                                                                                json::error_handler_t::replace));
+      log_(json_text(json{{"event", "study-error"}, {"id", id}, {"error", e.what()}}));
     }
     {
       std::lock_guard lock(mutex_);

@@ -12,31 +12,7 @@ namespace {
 
 using nlohmann::json;
 
-std::string show(const json& v) {
-  return v.dump(-1, ' ', false, json::error_handler_t::replace);
-}
-
-// The broken rules of one document, collected so that independent fields are reported together.
-class Errors {
- public:
-  void add(std::string field, std::string value, std::string rule) {
-    list_.push_back({std::move(field), std::move(value), std::move(rule)});
-  }
-  void add(const ValidationError& e, const std::string& prefix) {
-    for (FieldError err : e.errors()) {
-      err.field = prefix + err.field;
-      list_.push_back(std::move(err));
-    }
-  }
-  bool empty() const { return list_.empty(); }
-  std::size_t size() const { return list_.size(); }
-  void throw_if_any() {
-    if (!list_.empty()) throw ValidationError(std::move(list_));
-  }
-
- private:
-  std::vector<FieldError> list_;
-};
+using Errors = FieldErrors;
 
 std::string joined(std::initializer_list<const char*> names) {
   std::string out;
@@ -47,7 +23,7 @@ std::string joined(std::initializer_list<const char*> names) {
 // An object whose keys must be among `allowed`; false (and an error) when `j` is not an object.
 bool object_with(const json& j, const std::string& field, std::initializer_list<const char*> allowed, Errors& errors) {
   if (!j.is_object()) {
-    errors.add(field, show(j), "must be a JSON object");
+    errors.add(field, json_text(j), "must be a JSON object");
     return false;
   }
   for (const auto& item : j.items()) {
@@ -56,19 +32,19 @@ bool object_with(const json& j, const std::string& field, std::initializer_list<
     std::string path = field;
     if (!path.empty()) path += '.';
     path += key;
-    errors.add(std::move(path), show(item.value()), "unknown field (allowed: " + joined(allowed) + ")");
+    errors.add(std::move(path), json_text(item.value()), "unknown field (allowed: " + joined(allowed) + ")");
   }
   return true;
 }
 
 std::optional<double> finite_number(const json& v, const std::string& field, Errors& errors) {
   if (!v.is_number()) {
-    errors.add(field, show(v), "must be a number");
+    errors.add(field, json_text(v), "must be a number");
     return std::nullopt;
   }
   const double x = v.get<double>();
   if (!std::isfinite(x)) {
-    errors.add(field, show(v), "must be a finite number");
+    errors.add(field, json_text(v), "must be a finite number");
     return std::nullopt;
   }
   return x;
@@ -77,7 +53,7 @@ std::optional<double> finite_number(const json& v, const std::string& field, Err
 std::optional<double> speed(const json& v, const std::string& field, Errors& errors) {
   const auto x = finite_number(v, field, errors);
   if (x && (*x < 0 || *x > kMaxSpeed)) {
-    errors.add(field, show(v), "speed must be in [0, " + format_number(kMaxSpeed) + "] m/s");
+    errors.add(field, json_text(v), "speed must be in [0, " + format_number(kMaxSpeed) + "] m/s");
     return std::nullopt;
   }
   return x;
@@ -89,12 +65,12 @@ std::optional<std::int64_t> integer(const json& v, const std::string& field, std
   const bool whole = v.is_number_integer() || (v.is_number_float() && std::isfinite(v.get<double>()) &&
                                                v.get<double>() == std::floor(v.get<double>()));
   if (!whole) {
-    errors.add(field, show(v), "must be a whole number");
+    errors.add(field, json_text(v), "must be a whole number");
     return std::nullopt;
   }
   const double x = v.get<double>();
   if (x < static_cast<double>(lo) || x > static_cast<double>(hi)) {
-    errors.add(field, show(v), "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    errors.add(field, json_text(v), "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return std::nullopt;
   }
   return v.is_number_unsigned() ? static_cast<std::int64_t>(v.get<std::uint64_t>()) : v.get<std::int64_t>();
@@ -103,28 +79,28 @@ std::optional<std::int64_t> integer(const json& v, const std::string& field, std
 std::optional<std::size_t> parameter(const json& v, const std::string& field, Errors& errors) {
   if (v.is_string())
     if (const auto i = param_index(v.get<std::string>())) return i;
-  errors.add(field, show(v), "must be the name of one of the 26 benchmark parameters (w, c, lam, ..., IFyy)");
+  errors.add(field, json_text(v), "must be the name of one of the 26 benchmark parameters (w, c, lam, ..., IFyy)");
   return std::nullopt;
 }
 
 std::optional<Kind> kind_of(const json& v, Errors& errors) {
   if (v == "sweep") return Kind::sweep;
   if (v == "optimise" || v == "optimize") return Kind::optimise;
-  errors.add("kind", show(v), "must be \"sweep\" or \"optimise\"");
+  errors.add("kind", json_text(v), "must be \"sweep\" or \"optimise\"");
   return std::nullopt;
 }
 
 SpeedRange speed_range_of(const json& v, Errors& errors) {
   SpeedRange r;
   if (!v.is_array() || v.size() != 2) {
-    errors.add("speed_range", show(v), "must be [from, to] in m/s");
+    errors.add("speed_range", json_text(v), "must be [from, to] in m/s");
     return r;
   }
   const auto from = speed(v[0], "speed_range[0]", errors);
   const auto to = speed(v[1], "speed_range[1]", errors);
   if (from && to) {
     if (!(*from < *to))
-      errors.add("speed_range[1]", show(v[1]), "must be > speed_range[0] (" + format_number(*from) + ")");
+      errors.add("speed_range[1]", json_text(v[1]), "must be > speed_range[0] (" + format_number(*from) + ")");
     r = {*from, *to};
   }
   return r;
@@ -142,13 +118,13 @@ std::optional<Axis> axis_of(const json& a, const std::string& field, Errors& err
   const bool list = a.contains("values");
   const bool range = a.contains("from") || a.contains("to") || a.contains("steps");
   if (list == range) {
-    errors.add(field, show(a), "give either \"values\" (a list) or \"from\", \"to\" and \"steps\"");
+    errors.add(field, json_text(a), "give either \"values\" (a list) or \"from\", \"to\" and \"steps\"");
     return std::nullopt;
   }
   if (list) {
     const json& vs = a["values"];
     if (!vs.is_array() || vs.empty()) {
-      errors.add(field + ".values", show(vs), "must be a non-empty list of numbers");
+      errors.add(field + ".values", json_text(vs), "must be a non-empty list of numbers");
     } else if (vs.size() > kMaxGridPoints) {
       errors.add(field + ".values", std::to_string(vs.size()) + " values",
                  "at most " + std::to_string(kMaxGridPoints) + " grid points per sweep");
@@ -167,7 +143,7 @@ std::optional<Axis> axis_of(const json& a, const std::string& field, Errors& err
     if (a.contains("steps"))
       steps = integer(a["steps"], field + ".steps", 2, static_cast<std::int64_t>(kMaxGridPoints), errors);
     if (from && to && !(*to > *from))
-      errors.add(field + ".to", show(a["to"]), "must be > " + field + ".from (" + format_number(*from) + ")");
+      errors.add(field + ".to", json_text(a["to"]), "must be > " + field + ".from (" + format_number(*from) + ")");
     if (errors.size() == before && steps) {
       // from + k (to - from) / (steps - 1): both ends exact.
       for (std::int64_t k = 0; k < *steps; ++k)
@@ -188,13 +164,13 @@ SweepSpec sweep_of(const json& s, Errors& errors) {
   }
   const json& axes = s["axes"];
   if (!axes.is_array() || axes.empty() || axes.size() > 2) {
-    errors.add("sweep.axes", show(axes), "must be a list of one or two axes");
+    errors.add("sweep.axes", json_text(axes), "must be a list of one or two axes");
     return out;
   }
   for (std::size_t i = 0; i < axes.size(); ++i)
     if (auto a = axis_of(axes[i], "sweep.axes[" + std::to_string(i) + "]", errors)) out.axes.push_back(std::move(*a));
   if (out.axes.size() == 2 && out.axes[0].parameter == out.axes[1].parameter)
-    errors.add("sweep.axes[1].parameter", show(axes[1]["parameter"]), "must differ from sweep.axes[0].parameter");
+    errors.add("sweep.axes[1].parameter", json_text(axes[1]["parameter"]), "must differ from sweep.axes[0].parameter");
   if (out.axes.size() == axes.size() && out.points() > kMaxGridPoints)
     errors.add("sweep.axes", std::to_string(out.points()) + " grid points",
                "at most " + std::to_string(kMaxGridPoints) + " grid points per sweep");
@@ -204,14 +180,14 @@ SweepSpec sweep_of(const json& s, Errors& errors) {
 std::optional<Objective> objective_of(const json& v, Errors& errors) {
   for (const Objective o : {Objective::stable_range, Objective::weave_speed, Objective::capsize_speed})
     if (v == objective_name(o)) return o;
-  errors.add("optimise.objective", show(v), "must be \"stable_range\", \"weave_speed\" or \"capsize_speed\"");
+  errors.add("optimise.objective", json_text(v), "must be \"stable_range\", \"weave_speed\" or \"capsize_speed\"");
   return std::nullopt;
 }
 
 std::vector<Variable> variables_of(const json& vars, const Params& base, Errors& errors) {
   std::vector<Variable> out;
   if (!vars.is_object() || vars.empty()) {
-    errors.add("optimise.variables", show(vars),
+    errors.add("optimise.variables", json_text(vars),
                "must be an object of one or more parameters, each {\"min\", \"max\"}");
     return out;
   }
@@ -219,11 +195,11 @@ std::vector<Variable> variables_of(const json& vars, const Params& base, Errors&
     const std::string field = "optimise.variables." + name;
     const auto idx = param_index(name);
     if (!idx) {
-      errors.add(field, show(bounds), "unknown parameter (expected one of the 26 benchmark parameters)");
+      errors.add(field, json_text(bounds), "unknown parameter (expected one of the 26 benchmark parameters)");
       continue;
     }
     if (std::any_of(out.begin(), out.end(), [&](const Variable& v) { return v.parameter == *idx; })) {
-      errors.add(field, show(bounds), "given twice (lam and lambda are the same parameter)");
+      errors.add(field, json_text(bounds), "given twice (lam and lambda are the same parameter)");
       continue;
     }
     if (!object_with(bounds, field, {"min", "max"}, errors)) continue;
@@ -234,12 +210,12 @@ std::vector<Variable> variables_of(const json& vars, const Params& base, Errors&
     if (bounds.contains("max")) hi = finite_number(bounds["max"], field + ".max", errors);
     if (!lo || !hi) continue;
     if (!(*lo < *hi)) {
-      errors.add(field + ".max", show(bounds["max"]), "must be > " + field + ".min (" + format_number(*lo) + ")");
+      errors.add(field + ".max", json_text(bounds["max"]), "must be > " + field + ".min (" + format_number(*lo) + ")");
       continue;
     }
     const double x0 = base[*idx];
     if (!(x0 >= *lo && x0 <= *hi)) {
-      errors.add(field, show(bounds),
+      errors.add(field, json_text(bounds),
                  "the base design's value " + format_number(x0) +
                      " must lie inside [min, max]: the optimisation starts there");
       continue;
@@ -260,7 +236,7 @@ std::vector<Constraint> constraints_of(const json& cs, Errors& errors) {
     const json& b = cs[name];
     if (!object_with(b, field, {"min", "max"}, errors)) continue;
     if (b.empty()) {
-      errors.add(field, show(b), "give \"min\", \"max\" or both (m/s)");
+      errors.add(field, json_text(b), "give \"min\", \"max\" or both (m/s)");
       continue;
     }
     Constraint c{q, std::nullopt, std::nullopt};
@@ -268,7 +244,7 @@ std::vector<Constraint> constraints_of(const json& cs, Errors& errors) {
     if (b.contains("min")) c.min = speed(b["min"], field + ".min", errors);
     if (b.contains("max")) c.max = speed(b["max"], field + ".max", errors);
     if (c.min && c.max && *c.max < *c.min)
-      errors.add(field + ".max", show(b["max"]), "must be >= " + field + ".min (" + format_number(*c.min) + ")");
+      errors.add(field + ".max", json_text(b["max"]), "must be >= " + field + ".min (" + format_number(*c.min) + ")");
     if (errors.size() == before) out.push_back(c);
   }
   return out;
@@ -293,11 +269,11 @@ OptimiseSpec optimise_of(const json& o, const Params& base, Errors& errors) {
   if (o.contains("algorithm")) {
     const json& a = o["algorithm"];
     if (!a.is_string() || !is_algorithm(a.get<std::string>())) {
-      errors.add("optimise.algorithm", show(a),
+      errors.add("optimise.algorithm", json_text(a),
                  "must be the name of an NLopt algorithm, e.g. \"LN_SBPLX\", \"LN_BOBYQA\", \"GN_CRS2_LM\", "
                  "\"GN_ISRES\" (docs/STUDIES.md lists them)");
     } else if (!is_available(a.get<std::string>())) {
-      errors.add("optimise.algorithm", show(a),
+      errors.add("optimise.algorithm", json_text(a),
                  "is an NLopt algorithm this build of the library does not provide (StoGO and AGS need NLopt's "
                  "C++ part, LD_LBFGS_NOCEDAL is never built); choose another");
     } else {
@@ -314,7 +290,7 @@ OptimiseSpec optimise_of(const json& o, const Params& base, Errors& errors) {
     if (!o.contains(f)) continue;
     const std::string field = std::string("optimise.") + f;
     const auto x = finite_number(o[f], field, errors);
-    if (x && *x < 0) errors.add(field, show(o[f]), "must be >= 0 (0 switches the criterion off)");
+    if (x && *x < 0) errors.add(field, json_text(o[f]), "must be >= 0 (0 switches the criterion off)");
     if (x && *x >= 0) (std::string_view(f) == "xtol_rel" ? out.xtol_rel : out.ftol_abs) = *x;
   }
   return out;
@@ -358,7 +334,7 @@ int StudySpec::total_evaluations() const {
 StudySpec parse_study_spec(const json& j) {
   Errors errors;
   StudySpec s;
-  if (!j.is_object()) throw ValidationError({{"study", show(j), "must be a JSON object"}});
+  if (!j.is_object()) throw ValidationError({{"study", json_text(j), "must be a JSON object"}});
   object_with(j, "", {"kind", "name", "base", "model", "speed_range", "sweep", "optimise"}, errors);
   std::optional<Kind> kind;
   if (!j.contains("kind")) {
@@ -369,7 +345,7 @@ StudySpec parse_study_spec(const json& j) {
   if (j.contains("name")) {
     const json& n = j["name"];
     if (!n.is_string() || n.get<std::string>().size() > 200)
-      errors.add("name", show(n), "must be a string of at most 200 characters");
+      errors.add("name", json_text(n), "must be a string of at most 200 characters");
     else
       s.name = n.get<std::string>();
   }
@@ -381,7 +357,7 @@ StudySpec parse_study_spec(const json& j) {
       s.base = bike_from_json(j["base"]);
       s.base_json = j["base"];
       if (s.base.parametrisation != "benchmark")
-        errors.add("base", show(j["base"]),
+        errors.add("base", json_text(j["base"]),
                    "a study varies the 26 benchmark parameters: give a benchmark-parametrised bicycle (`bikestab "
                    "convert` turns a sevilla bicycle into one)");
       else
@@ -393,7 +369,7 @@ StudySpec parse_study_spec(const json& j) {
   if (j.contains("model")) {
     const json& m = j["model"];
     if (!m.is_string()) {
-      errors.add("model", show(m), "must be \"closed-form\" or \"multibody\"");
+      errors.add("model", json_text(m), "must be \"closed-form\" or \"multibody\"");
     } else {
       try {
         s.model = parse_model(m.get<std::string>(), "model");
@@ -408,7 +384,7 @@ StudySpec parse_study_spec(const json& j) {
     const char* section = *kind == Kind::sweep ? "sweep" : "optimise";
     const char* other = *kind == Kind::sweep ? "optimise" : "sweep";
     if (j.contains(other))
-      errors.add(other, show(j[other]), std::string("not allowed in a study of kind \"") + section + "\"");
+      errors.add(other, json_text(j[other]), std::string("not allowed in a study of kind \"") + section + "\"");
     if (!j.contains(section)) {
       errors.add(section, "missing", std::string("required for a study of kind \"") + section + "\"");
     } else if (*kind == Kind::sweep) {
