@@ -46,15 +46,10 @@ constexpr const char* kProblem = "application/problem+json";
 
 using test::TempDir;
 
-// Waits (bounded) until `ready()` holds; false on timeout. Never a timing assertion.
+// test::eventually with this file's patience.
 template <class F>
 bool eventually(F&& ready, std::chrono::seconds limit = std::chrono::seconds(20)) {
-  const auto deadline = std::chrono::steady_clock::now() + limit;
-  while (!ready()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return true;
+  return test::eventually(std::forward<F>(ready), limit);
 }
 
 // The first non-empty run of digits (or of the characters `chars`) right after an occurrence

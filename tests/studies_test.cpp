@@ -42,15 +42,10 @@ using test::TempDir;
 constexpr const char* kJson = "application/json";
 constexpr const char* kProblem = "application/problem+json";
 
-// Waits (bounded) until `ready()` holds; false on timeout. Never a timing assertion.
+// test::eventually with this file's patience.
 template <class F>
 bool eventually(F&& ready, std::chrono::seconds limit = std::chrono::seconds(60)) {
-  const auto deadline = std::chrono::steady_clock::now() + limit;
-  while (!ready()) {
-    if (std::chrono::steady_clock::now() > deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return true;
+  return test::eventually(std::forward<F>(ready), limit);
 }
 
 const Params& benchmark() {

@@ -3,10 +3,12 @@
 
 #include <sys/wait.h>
 
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 
 #include "core/presets.h"
 
@@ -42,6 +44,17 @@ inline Params skate() {
   p.mR = p.mF = 0;
   p.IRxx = p.IRyy = p.IFxx = p.IFyy = 0;
   return p;
+}
+
+// Waits (bounded) until `ready()` holds; false after `limit`. Never a timing assertion.
+template <class F>
+bool eventually(F&& ready, std::chrono::seconds limit) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  while (!ready()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
 }
 
 // The bikestab executable of this build run with `args` (a shell command line): its exit status
