@@ -1,7 +1,8 @@
 # The web page (web/README.md): `npm ci` into the build tree when node_modules is missing or
 # the lockfile changed, then the page and uPlot's built files are copied to
 # ${CMAKE_BINARY_DIR}/web, the directory `bikestab serve` serves by default. No CDN: the page
-# works offline. The browser tests (tests/web/) are registered here with ctest.
+# works offline. The browser tests (tests/web/) and the API contract test (tests/api/) are
+# registered here with ctest.
 option(BIKESTAB_BUILD_WEB "Build the web page (needs node and npm; scripts/deps.sh installs them)" ON)
 if(NOT BIKESTAB_BUILD_WEB)
   return()
@@ -72,4 +73,12 @@ if(BIKESTAB_BUILD_TESTS)
       SKIP_RETURN_CODE 77
       ENVIRONMENT "BIKESTAB_BIN=$<TARGET_FILE:bikestab>;BIKESTAB_WEB_DIR=${web_out};BIKESTAB_NODE_MODULES=${npm_dir}/node_modules;BIKESTAB_SCREENSHOTS=${CMAKE_BINARY_DIR}/web-screenshots;BIKESTAB_TEST_DATA=${CMAKE_SOURCE_DIR}/tests/data")
   endforeach()
+
+  # The API contract (tests/api/, no browser): GET /api/v1/openapi.json is valid OpenAPI 3.1
+  # (swagger-parser) and every route's answers, successes and failures, match it (Ajv).
+  add_test(NAME api_openapi_contract COMMAND ${BIKESTAB_NODE} ${CMAKE_SOURCE_DIR}/tests/api/openapi_contract.test.mjs)
+  set_tests_properties(api_openapi_contract PROPERTIES
+    TIMEOUT 150
+    LABELS "api;web"
+    ENVIRONMENT "BIKESTAB_BIN=$<TARGET_FILE:bikestab>;BIKESTAB_WEB_DIR=${web_out};BIKESTAB_NODE_MODULES=${npm_dir}/node_modules;BIKESTAB_SCREENSHOTS=${CMAKE_BINARY_DIR}/web-screenshots")
 endif()
