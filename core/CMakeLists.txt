@@ -1,8 +1,21 @@
 bikestab_embed_json(${CMAKE_CURRENT_BINARY_DIR}/generated/core/presets_data.h ${CMAKE_CURRENT_SOURCE_DIR}/presets)
 
+# The engine version (core/design_key.h): the project version and a hash of core's sources.
+set(gen ${CMAKE_CURRENT_BINARY_DIR}/generated/core)
+file(GLOB_RECURSE engine_sources CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/*.h ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/*.json)
+add_custom_command(
+  OUTPUT ${gen}/engine_version_data.h
+  COMMAND ${CMAKE_COMMAND} -DCORE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
+          -DOUT=${gen}/engine_version_data.h -P ${CMAKE_CURRENT_SOURCE_DIR}/engine_version.cmake
+  DEPENDS ${engine_sources} ${CMAKE_CURRENT_SOURCE_DIR}/engine_version.cmake
+  COMMENT "Engine version from the sources of core/"
+  VERBATIM)
+
 add_library(bikestab_core
   parameters.cpp
-  bike_json.cpp
+  design.cpp
+  input.cpp
   presets.cpp
   roots.cpp
   modes.cpp
@@ -10,7 +23,9 @@ add_library(bikestab_core
   sweep.cpp
   json_writer.cpp
   results_json.cpp
-  engine.cpp
+  design_key.cpp
+  pipeline.cpp
+  ${gen}/engine_version_data.h
 )
 add_library(bikestab::core ALIAS bikestab_core)
 target_include_directories(bikestab_core PUBLIC ${PROJECT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

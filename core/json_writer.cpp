@@ -7,6 +7,12 @@
 
 namespace bikestab {
 
+void append_shortest(std::string& out, double x) {
+  char buf[32];
+  out.append(buf, std::to_chars(buf, buf + sizeof buf, x).ptr);
+}
+
+
 void append_json_number(std::string& out, double x) {
   if (!std::isfinite(x)) {
     out += "null";

@@ -14,6 +14,10 @@ namespace bikestab {
 
 // The number as described above, appended to `out`.
 void append_json_number(std::string& out, double x);
+
+// The shortest digits that read back to the same double, in std::to_chars' own notation
+// ("0.1", "1e+100", "-0"): the text of a number in cache keys and error messages.
+void append_shortest(std::string& out, double x);
 // The string quoted, with '"', '\\' and control characters escaped.
 void append_json_string(std::string& out, std::string_view s);
 

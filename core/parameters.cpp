@@ -1,5 +1,7 @@
 #include "core/parameters.h"
 
+#include "core/json_writer.h"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -188,9 +190,9 @@ void validate(const Params& p) {
 std::string format_number(double x) {
   if (std::isnan(x)) return "NaN";
   if (std::isinf(x)) return x > 0 ? "Infinity" : "-Infinity";
-  char buf[64];
-  auto res = std::to_chars(buf, buf + sizeof buf, x);
-  return std::string(buf, res.ptr);
+  std::string out;
+  append_shortest(out, x);
+  return out;
 }
 
 }  // namespace bikestab

@@ -2,8 +2,9 @@
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
-#include "core/bike_json.h"
+#include "core/input.h"
 #include "core/presets_data.h"
 
 namespace bikestab {
@@ -13,15 +14,14 @@ const std::vector<Preset>& presets() {
     std::vector<Preset> out;
     for (const auto& [file, text] : kPresetFiles) {
       const auto j = nlohmann::json::parse(text);
+      FieldErrors errors;
+      auto bicycle = read_bicycle(j, "", errors);
+      if (!bicycle) throw std::logic_error("shipped preset " + std::string(file) + " is not a valid bicycle");
       Preset p;
       p.name = j.at("name").get<std::string>();
       p.description = j.value("source", j.value("description", std::string()));
-      p.parametrisation = j.value("parametrisation", std::string("benchmark"));
-      if (p.parametrisation == "benchmark") {
-        p.params = parse_parameters(j.at("parameters"), "parameters.");
-      } else {
-        for (const auto& [k, v] : j.at("parameters").items()) p.values[k] = v.get<double>();
-      }
+      p.bicycle = std::move(*bicycle);
+      p.bicycle.name = p.name;
       out.push_back(std::move(p));
     }
     std::sort(out.begin(), out.end(), [](const Preset& a, const Preset& b) { return a.name < b.name; });

@@ -2,23 +2,20 @@
 // measured bicycles of the BicycleParameters data set (core/presets/*.json, compiled in).
 #pragma once
 
-#include <map>
 #include <string>
 #include <vector>
 
-#include "core/parameters.h"
+#include "core/design.h"
 
 namespace bikestab {
 
 struct Preset {
   std::string name;
   std::string description;
-  std::string parametrisation;           // "benchmark" or "sevilla"
-  Params params;                         // benchmark parameters
-  std::map<std::string, double> values;  // raw numbers of a non-benchmark parametrisation
+  Bicycle bicycle;  // named after the preset
 };
 
-// All presets, sorted by name, parsed once.
+// All presets, sorted by name, parsed once through the input boundary (core/input.h).
 const std::vector<Preset>& presets();
 const Preset* find_preset(const std::string& name);
 

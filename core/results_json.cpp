@@ -10,9 +10,12 @@ namespace bikestab {
 
 namespace {
 
+// Whatever the parametrisation of the input, results are in the benchmark convention.
 constexpr std::string_view kMatricesConvention =
-    "M q'' + v C1 q' + (g K0 + v^2 K2) q = f, q = [lean phi, steer delta] as in Meijaard et al. 2007 "
+    "benchmark: M q'' + v C1 q' + (g K0 + v^2 K2) q = f, q = [lean phi, steer delta] as in Meijaard et al. 2007 "
     "(x forward, z down)";
+constexpr std::string_view kConvention =
+    "benchmark: q = [lean phi, steer delta] as in Meijaard et al. 2007 (x forward, z down)";
 
 // x + 0.0 turns a negative zero into +0, which reads better and compares equal.
 double tidy(double x) {
@@ -39,6 +42,9 @@ void tag_model(JsonWriter& w, const ResultTags* tags) {
 }
 void tag_parametrisation(JsonWriter& w, const ResultTags* tags) {
   if (tags) w.key("parametrisation").string(tags->parametrisation);
+}
+void tag_convention(JsonWriter& w, const ResultTags* tags) {
+  if (tags) w.key("convention").string(kConvention);
 }
 
 void component(JsonWriter& w, std::string_view name, std::complex<double> z) {
@@ -101,7 +107,9 @@ std::string result_text(const EigenResult& r, const ResultTags* tags) {
   std::string out;
   out.reserve(1536);
   JsonWriter w(out);
-  w.begin_object().key("eigenvalues").begin_array();
+  w.begin_object();
+  tag_convention(w, tags);
+  w.key("eigenvalues").begin_array();
   for (const auto& e : r.modes) {
     w.begin_object();
     w.key("eigenvector").begin_object();
@@ -127,6 +135,7 @@ std::string result_text(const Sweep& s, const ResultTags* tags) {
   out.reserve(64 + 24 * s.speeds.size() * (1 + 2 * s.curves.size()));
   JsonWriter w(out);
   w.begin_object();
+  tag_convention(w, tags);
   tag_model(w, tags);
   w.key("modes").begin_array();
   for (const auto& c : s.curves) {
@@ -164,6 +173,7 @@ std::string result_text(const Band& b, const Sensitivities* s, const ResultTags*
     w.end_object();
   }
   w.end_array();
+  tag_convention(w, tags);
   w.key("description").string(describe(b));
   tag_model(w, tags);
   tag_parametrisation(w, tags);

@@ -13,7 +13,8 @@
 
 namespace bikestab {
 
-// What a result was computed with, written as its "model" and "parametrisation" keys.
+// What a result was computed with, written as its "model" and "parametrisation" keys, beside
+// its "convention" (always the benchmark's, whatever the parametrisation of the input).
 struct ResultTags {
   std::string_view model;
   std::string_view parametrisation;

@@ -54,14 +54,12 @@ constexpr double kProbe = 1e-7;
 }  // namespace
 
 Band stability_band(const Canonical& m) {
-  BasicCanonical<long double> ml{m.M.cast<long double>(), m.C1.cast<long double>(), m.K0.cast<long double>(),
-                                 m.K2.cast<long double>(), static_cast<long double>(m.g)};
-  const LCharPoly p = char_poly(ml);
-  const UPoly<long double, 2> R = p.hurwitz();
-
   Band band;
   band.structure = mode_structure(m);
   band.weave_birth_speed = band.structure.weave_birth_speed;
+  // The quartic in long double, as the mode structure built it.
+  const LCharPoly& p = band.structure.poly;
+  const UPoly<long double, 2> R = p.hurwitz();
 
   // Every speed where a Routh-Hurwitz quantity changes sign.
   const auto roots_R = positive_roots(coeffs(R));

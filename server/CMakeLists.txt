@@ -10,7 +10,6 @@ add_custom_command(
 
 add_library(bikestab_server
   problem.cpp
-  request_json.cpp
   api.cpp
   server.cpp
   ${gen}/openapi_data.h

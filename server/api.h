@@ -14,16 +14,16 @@
 #include <string_view>
 #include <vector>
 
+#include "core/limits.h"
+#include "core/pipeline.h"
 #include "store/result_cache.h"
 
 namespace bikestab::server {
 
 class StudyWorkers;  // server/study_workers.h
 
-// Limits of one request.
-inline constexpr std::size_t kMaxBodyBytes = 256 * 1024;  // request body
-inline constexpr std::size_t kMaxSweepSpeeds = 5000;      // speeds of one sweep
-inline constexpr int kMaxJsonDepth = 32;                  // nesting of the request JSON
+// The body limit of one request (core/limits.h holds them all).
+inline constexpr std::size_t kMaxBodyBytes = limits::kMaxInputBytes;
 
 struct ApiRequest {
   std::string_view body;            // empty for GET
@@ -40,6 +40,7 @@ struct ApiReply {
 
 struct ApiContext {
   store::ResultCache& cache;
+  StructureMemo& structures;                    // the mode structures of recent designs (core/pipeline.h)
   std::function<void(const std::string&)> log;  // one JSON line, for events such as cache failures
   StudyWorkers* studies = nullptr;              // the study routes' queue (server/studies_routes.h)
 };

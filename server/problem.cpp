@@ -2,7 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/bike_json.h"
+#include "core/input.h"
 
 namespace bikestab::server {
 

@@ -8,7 +8,8 @@
 #include <mutex>
 #include <thread>
 
-#include "core/bike_json.h"
+#include "core/design_key.h"
+#include "core/input.h"
 #include "server/api.h"
 #include "server/problem.h"
 #include "store/result_cache.h"
@@ -100,7 +101,10 @@ struct Server::Impl {
         log(options.log ? options.log : to_stderr),
         cache(options.db_path, options.cache_rows),
         studies(options.db_path, cache, options.studies, log),
-        ctx{cache, log, &studies} {
+        ctx{cache, structures, log, &studies} {
+    cache.on_read_error([this](const std::string& error) {
+      log(json{{"event", "cache-read-failed"}, {"error", error}}.dump());
+    });
     for (const Route& r : api_routes()) {
       auto it = std::find_if(paths.begin(), paths.end(), [&](const Path& p) { return p.path == r.path; });
       if (it == paths.end()) it = paths.insert(paths.end(), Path{r.path, nullptr, nullptr, nullptr, {}});
@@ -124,6 +128,7 @@ struct Server::Impl {
   std::vector<Path> paths;
   std::function<void(const std::string&)> log;
   store::ResultCache cache;
+  StructureMemo structures;
   StudyWorkers studies;
   ApiContext ctx;
   httplib::Server http;
@@ -163,6 +168,8 @@ void Server::Impl::answer(const Route& route, std::vector<std::string> params, c
     set_problem(res, e.problem, req.path);
   } catch (const ValidationError& e) {
     set_problem(res, invalid_input(e), req.path);
+  } catch (const MalformedInput& e) {
+    set_problem(res, Problem{400, "malformed-json", "Malformed JSON", e.what(), {}}, req.path);
   }
 }
 
@@ -225,7 +232,7 @@ void Server::Impl::configure() {
   http.set_keep_alive_timeout(3);
   http.set_read_timeout(5);
   http.set_write_timeout(5);
-  http.set_default_headers({{"X-Bikestab-Engine", std::string(store::engine_version())}});
+  http.set_default_headers({{"X-Bikestab-Engine", std::string(engine_version())}});
 
   http.set_pre_routing_handler([](const httplib::Request&, httplib::Response&) {
     t_request_start = Clock::now();

@@ -4,7 +4,7 @@
 
 #include "server/openapi_studies_data.h"
 #include "server/problem.h"
-#include "server/request_json.h"
+#include "core/input.h"
 #include "server/study_workers.h"
 #include "studies/job.h"
 
@@ -47,7 +47,7 @@ ApiReply json_reply(int status, const json& body) {
 
 ApiReply post_study(const ApiRequest& rq, ApiContext& ctx) {
   StudyWorkers& w = workers(ctx);
-  const studies::StudySpec spec = studies::parse_study_spec(parse_request_json(rq.body, kMaxJsonDepth));
+  const studies::StudySpec spec = studies::parse_study_spec(parse_json_text(rq.body, limits::kMaxJsonDepth));
   const std::int64_t id = w.submit(spec);
   ApiReply reply = json_reply(202, studies::study_status_json(row_or_404(w, id), false));
   reply.headers.emplace_back("Location", "/api/v1/studies/" + std::to_string(id));

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
-#include "core/bike_json.h"
+#include "core/input.h"
 #include "server/problem.h"
 #include "studies/job.h"
 

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "core/engine.h"
+#include "core/pipeline.h"
 #include "core/stability.h"
 #include "studies/spec.h"
 
@@ -41,18 +41,14 @@ double stable_length(const std::vector<StableInterval>& intervals, const SpeedRa
 // The least-unstable margin of a design over the range (1/s).
 double least_unstable_margin(const Canonical& m, const SpeedRange& range);
 
-// check(p), then the band of the design under `model`. ValidationErrors of the model (for
-// example of the multibody construction) make the design unrealisable too.
-Evaluation evaluate_design(const Params& p, Model model, const SpeedRange& range);
-// The same for a design already known to pass check(p) (the runner checks before it looks up
-// the cache).
-Evaluation evaluate_checked_design(const Params& p, Model model, const SpeedRange& range);
+// The physical rules of the design, then its band: the stages of the pipeline (core/pipeline.h),
+// so a multibody design's linearisation comes from, and goes to, the workspace's store.
+// ValidationErrors of the model (for example of the multibody construction) make the design
+// unrealisable too.
+Evaluation evaluate_design(const Design& d, const SpeedRange& range, Workspace& ws);
+// The same for a design already known to pass the rules (the runner checks first).
+Evaluation evaluate_checked_design(const Design& d, const SpeedRange& range, Workspace& ws);
 
-// The cached form: compact JSON, doubles in their shortest round-trip form, so that
-// evaluation_from_text(evaluation_to_text(e)) gives e back bit for bit (a resumed or repeated
-// study replays exactly the numbers of the first run).
-std::string evaluation_to_text(const Evaluation& e);
-Evaluation evaluation_from_text(const std::string& text);  // throws std::runtime_error when malformed
 nlohmann::json evaluation_to_json(const Evaluation& e);
 
 // What the optimiser minimises (docs/STUDIES.md, "Merit"), for an objective f to maximise

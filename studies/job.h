@@ -3,14 +3,13 @@
 //   queued -> running -> succeeded | failed | cancelled      (store/studies_store.h)
 //
 // Progress (evaluations made, best so far, cache hits) is written at most every
-// `persist_every`, and the evaluations themselves go to the result cache in batches, so the
-// database costs little of the throughput.
+// `persist_every`, and what the cache policy keeps (core/pipeline.h) goes to the result cache
+// in batches, so the database costs little of the throughput.
 //
 // Resume: a study interrupted by a crash (kill -9) or a stop is queued again and replayed
-// from its spec and seed. Every evaluation it had made before is in the cache (those the
-// crash caught in the write queue are computed again, to the same bits), so the replay
-// answers them from the cache, continues where the first attempt stopped, and ends with the
-// result of an uninterrupted run. The progress is not written while the replay is behind the
+// from its spec and seed. The run is a function of its spec: the replay computes (or, for what
+// is cached, reads) the same evaluations to the same bits, continues where the first attempt
+// stopped, and ends with the result of an uninterrupted run. The progress is not written while the replay is behind the
 // progress already stored, so it never goes backwards.
 #pragma once
 

@@ -1,10 +1,9 @@
 #include "studies/runner.h"
 
-#include <stdexcept>
 
+#include "core/input.h"
 #include "core/results_json.h"
 #include "core/sweep.h"
-#include "store/design_keys.h"
 
 namespace bikestab::studies {
 
@@ -16,13 +15,11 @@ json optional_json(const std::optional<double>& x) {
   return x ? json(*x) : json(nullptr);
 }
 
-// Every evaluation of one study: check, then the cache, then the engine.
+// Every evaluation of one study: the rules, then the pipeline's stages (the store answers what
+// the cache policy keeps, core/pipeline.h).
 class Evaluator {
  public:
-  Evaluator(const StudySpec& spec, store::ResultCache& cache)
-      : spec_(spec),
-        cache_(cache),
-        keys_(kEvaluationKind, spec.base, spec.model, {spec.speed_range.from, spec.speed_range.to}) {}
+  Evaluator(const StudySpec& spec, ResultStore* store) : spec_(spec) { ws_.store = store; }
 
   Evaluation operator()(const Params& p) {
     if (auto errors = check(p); !errors.empty()) {
@@ -31,14 +28,9 @@ class Evaluator {
       e.errors = std::move(errors);
       return e;
     }
-    store::CacheKey key = keys_.key(p);
-    if (auto hit = cache_.find(key)) {
-      ++counts.hits;
-      return evaluation_from_text(*hit);
-    }
-    ++counts.misses;
-    Evaluation e = evaluate_checked_design(p, spec_.model, spec_.speed_range);
-    cache_.put(std::move(key), evaluation_to_text(e));
+    Evaluation e = evaluate_checked_design(spec_.design(p), spec_.speed_range, ws_);
+    counts.hits = ws_.counts.hits;
+    counts.misses = ws_.counts.misses;
     return e;
   }
 
@@ -46,8 +38,7 @@ class Evaluator {
 
  private:
   const StudySpec& spec_;
-  store::ResultCache& cache_;
-  store::DesignKeys keys_;
+  Workspace ws_;
 };
 
 bool is_cancelled(const StudyOptions& o) {
@@ -84,9 +75,8 @@ json design_report(const StudySpec& spec, const DesignRecord& d, int speeds) {
     return out;
   }
   out["stable_range"] = stable_length(d.evaluation.stable_intervals, spec.speed_range);
-  Bike bike;
-  bike.params = d.params;
-  const Canonical m = linearise(bike, spec.model);
+  Workspace ws;
+  const Canonical m = linearise(spec.design(d.params), ws);
   const Band band = stability_band(m);
   const Sensitivities sens = band_sensitivities(d.params, band);
   out["band"] = to_json(band, &sens);
@@ -108,7 +98,7 @@ json point_json(const StudySpec& spec, const SweepPoint& p) {
 void run_optimise(const StudySpec& spec, const StudyOptions& options, Evaluator& evaluate, StudySummary& s) {
   const OptimiseSpec& o = spec.optimise;
   const SpeedRange& range = spec.speed_range;
-  DesignRecord base{spec.base.params, evaluate(spec.base.params), {}, -1};
+  DesignRecord base{spec.base_params(), evaluate(spec.base_params()), {}, -1};
   base.score = score(base.evaluation, o, range);
   s.base = std::move(base);
 
@@ -117,7 +107,7 @@ void run_optimise(const StudySpec& spec, const StudyOptions& options, Evaluator&
   s.history_best.reserve(static_cast<std::size_t>(o.max_evaluations));
   s.history_merit.reserve(static_cast<std::size_t>(o.max_evaluations));
 
-  Params p = spec.base.params;
+  Params p = spec.base_params();
   Progress progress;
   progress.total = o.max_evaluations;
   progress.best = [&] { return design_summary(spec, *s.best); };
@@ -161,7 +151,7 @@ void run_sweep(const StudySpec& spec, const StudyOptions& options, Evaluator& ev
                     " grid points";
         break;
       }
-      Params p = spec.base.params;
+      Params p = spec.base_params();
       SweepPoint pt;
       pt.values.push_back(axes[0].values[i]);
       p[axes[0].parameter] = axes[0].values[i];
@@ -197,7 +187,7 @@ MinimiseOptions minimise_options(const StudySpec& spec) {
   for (const auto& v : o.variables) {
     mo.lower.push_back(v.min);
     mo.upper.push_back(v.max);
-    mo.x0.push_back(spec.base.params[v.parameter]);
+    mo.x0.push_back(spec.base_params()[v.parameter]);
   }
   mo.max_evaluations = o.max_evaluations;
   mo.seed = o.seed;
@@ -206,16 +196,10 @@ MinimiseOptions minimise_options(const StudySpec& spec) {
   return mo;
 }
 
-std::string StudyOptions::check() const {
-  if (!cache) return "StudyOptions::cache is required: every evaluation goes through the result cache";
-  return {};
-}
-
 StudySummary run_study(const StudySpec& spec, const StudyOptions& options) {
-  if (const std::string problem = options.check(); !problem.empty()) throw std::invalid_argument(problem);
   StudySummary s;
   s.kind = spec.kind;
-  Evaluator evaluate(spec, *options.cache);
+  Evaluator evaluate(spec, options.cache);
   if (spec.kind == Kind::optimise) {
     run_optimise(spec, options, evaluate, s);
   } else {

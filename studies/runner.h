@@ -4,13 +4,14 @@
 //   StudySummary s = run_study(parse_study_spec(doc), o);
 //   nlohmann::json result = result_to_json(spec, s);
 //
-// Every evaluation goes through the result cache (store/result_cache.h): the design is checked
-// by core's check(); an unrealisable one is reported and never computed or cached; a realisable
-// one is looked up under result_key("study-evaluation", design, model, {from, to}) and computed
-// (studies/evaluation.h) only on a miss. The run is a function of the spec alone (NLopt seeded
-// from the spec, cached evaluations bit-identical to computed ones), so a rerun, or a resume
-// after a crash that replays the evaluations already in the cache, gives the same result,
-// evaluation for evaluation. Cancellation is polled before every evaluation.
+// Every evaluation is checked by core's rules (an unrealisable design is reported and never
+// computed) and then runs the stages of the analysis pipeline (core/pipeline.h,
+// studies/evaluation.h) with the options' store: what the cache policy keeps (the linearisation
+// of a multibody design) is shared with the API and earlier studies; a closed-form evaluation
+// costs less than a lookup and is always computed. The run is a function of the spec alone (NLopt
+// seeded from the spec, cached results bit-identical to computed ones), so a rerun, or a resume
+// after a crash, gives the same result, evaluation for evaluation. Cancellation is polled before
+// every evaluation.
 #pragma once
 
 #include <cstdint>
@@ -20,21 +21,19 @@
 #include <string>
 #include <vector>
 
-#include "store/result_cache.h"
+#include "core/result_store.h"
 #include "studies/evaluation.h"
 #include "studies/nlopt_adapter.h"
 #include "studies/spec.h"
 
 namespace bikestab::studies {
 
-// The cache kind of a study evaluation.
-inline constexpr const char* kEvaluationKind = "study-evaluation";
 // Speeds of the eigenvalue sweeps of the base and best designs in an optimisation's result.
 inline constexpr int kResultSpeeds = 101;
 
 struct CacheCounts {
-  std::int64_t hits = 0;          // evaluations answered by the cache
-  std::int64_t misses = 0;        // evaluations computed (and stored)
+  std::int64_t hits = 0;          // evaluations answered by the cache (multibody: the linearisation)
+  std::int64_t misses = 0;        // evaluations whose cached part was computed (and stored)
   std::int64_t not_computed = 0;  // unrealisable designs: checked, never computed
 };
 
@@ -47,12 +46,10 @@ struct Progress {
 };
 
 struct StudyOptions {
-  store::ResultCache* cache = nullptr;  // required
+  ResultStore* cache = nullptr;     // may be null: nothing is cached
   std::function<bool()> cancelled;      // polled before every evaluation; may be empty
   // Called after every evaluation; keep it cheap (the job layer throttles its writes).
   std::function<void(const Progress&)> on_progress;
-  // Empty when usable; else what is wrong.
-  std::string check() const;
 };
 
 struct DesignRecord {
@@ -85,7 +82,7 @@ struct StudySummary {
   std::optional<std::size_t> best_point;  // the longest stable range (first of equals)
 };
 
-// Throws std::invalid_argument when the options are unusable; the spec is already valid.
+// The spec is already valid.
 StudySummary run_study(const StudySpec& spec, const StudyOptions& options);
 
 // The result document the API serves and `bikestab study show` prints (docs/STUDIES.md).

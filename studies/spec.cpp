@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/input.h"
 #include "studies/nlopt_adapter.h"
 
 namespace bikestab::studies {
@@ -14,66 +15,23 @@ using nlohmann::json;
 
 using Errors = FieldErrors;
 
-std::string joined(std::initializer_list<const char*> names) {
-  std::string out;
-  for (const char* n : names) out.append(out.empty() ? "" : ", ").append(n);
-  return out;
-}
-
 // An object whose keys must be among `allowed`; false (and an error) when `j` is not an object.
-bool object_with(const json& j, const std::string& field, std::initializer_list<const char*> allowed, Errors& errors) {
-  if (!j.is_object()) {
-    errors.add(field, json_text(j), "must be a JSON object");
-    return false;
-  }
-  for (const auto& item : j.items()) {
-    const std::string& key = item.key();
-    if (std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; })) continue;
-    std::string path = field;
-    if (!path.empty()) path += '.';
-    path += key;
-    errors.add(std::move(path), json_text(item.value()), "unknown field (allowed: " + joined(allowed) + ")");
-  }
-  return true;
+bool object_with(const json& j, const std::string& field, std::initializer_list<std::string_view> allowed,
+                 Errors& errors) {
+  return read_object(j, field, {}, allowed, errors, "study");
 }
 
 std::optional<double> finite_number(const json& v, const std::string& field, Errors& errors) {
-  if (!v.is_number()) {
-    errors.add(field, json_text(v), "must be a number");
-    return std::nullopt;
-  }
-  const double x = v.get<double>();
-  if (!std::isfinite(x)) {
-    errors.add(field, json_text(v), "must be a finite number");
-    return std::nullopt;
-  }
-  return x;
+  return read_number(v, field, errors);
 }
 
 std::optional<double> speed(const json& v, const std::string& field, Errors& errors) {
-  const auto x = finite_number(v, field, errors);
-  if (x && (*x < 0 || *x > kMaxSpeed)) {
-    errors.add(field, json_text(v), "speed must be in [0, " + format_number(kMaxSpeed) + "] m/s");
-    return std::nullopt;
-  }
-  return x;
+  return read_speed(v, field, errors);
 }
 
-// A whole number in [lo, hi].
 std::optional<std::int64_t> integer(const json& v, const std::string& field, std::int64_t lo, std::int64_t hi,
                                     Errors& errors) {
-  const bool whole = v.is_number_integer() || (v.is_number_float() && std::isfinite(v.get<double>()) &&
-                                               v.get<double>() == std::floor(v.get<double>()));
-  if (!whole) {
-    errors.add(field, json_text(v), "must be a whole number");
-    return std::nullopt;
-  }
-  const double x = v.get<double>();
-  if (x < static_cast<double>(lo) || x > static_cast<double>(hi)) {
-    errors.add(field, json_text(v), "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    return std::nullopt;
-  }
-  return v.is_number_unsigned() ? static_cast<std::int64_t>(v.get<std::uint64_t>()) : v.get<std::int64_t>();
+  return read_integer(v, field, lo, hi, errors);
 }
 
 std::optional<std::size_t> parameter(const json& v, const std::string& field, Errors& errors) {
@@ -342,42 +300,23 @@ StudySpec parse_study_spec(const json& j) {
   } else {
     kind = kind_of(j["kind"], errors);
   }
-  if (j.contains("name")) {
-    const json& n = j["name"];
-    if (!n.is_string() || n.get<std::string>().size() > 200)
-      errors.add("name", json_text(n), "must be a string of at most 200 characters");
-    else
-      s.name = n.get<std::string>();
-  }
+  if (j.contains("name"))
+    if (auto n = read_string(j["name"], "name", limits::kMaxNameLength, errors)) s.name = std::move(*n);
   bool base_ok = false;
   if (!j.contains("base")) {
     errors.add("base", "missing", "required field (a BIKE, e.g. {\"preset\": \"benchmark\"})");
-  } else {
-    try {
-      s.base = bike_from_json(j["base"]);
-      s.base_json = j["base"];
-      if (s.base.parametrisation != "benchmark")
-        errors.add("base", json_text(j["base"]),
-                   "a study varies the 26 benchmark parameters: give a benchmark-parametrised bicycle (`bikestab "
-                   "convert` turns a sevilla bicycle into one)");
-      else
-        base_ok = true;
-    } catch (const ValidationError& e) {
-      errors.add(e, "base.");
-    }
+  } else if (auto base = read_bicycle(j["base"], "base", errors)) {
+    s.base = std::move(*base);
+    s.base_json = j["base"];
+    if (!s.base.benchmark())
+      errors.add("base", json_text(j["base"]),
+                 "a study varies the 26 benchmark parameters: give a benchmark-parametrised bicycle (`bikestab "
+                 "convert` turns a sevilla bicycle into one)");
+    else
+      base_ok = true;
   }
-  if (j.contains("model")) {
-    const json& m = j["model"];
-    if (!m.is_string()) {
-      errors.add("model", json_text(m), "must be \"closed-form\" or \"multibody\"");
-    } else {
-      try {
-        s.model = parse_model(m.get<std::string>(), "model");
-      } catch (const ValidationError& e) {
-        errors.add(e, "");
-      }
-    }
-  }
+  if (j.contains("model"))
+    if (const auto m = read_model(j["model"], "model", errors)) s.model = *m;
   if (j.contains("speed_range")) s.speed_range = speed_range_of(j["speed_range"], errors);
   if (kind) {
     s.kind = *kind;
@@ -390,7 +329,7 @@ StudySpec parse_study_spec(const json& j) {
     } else if (*kind == Kind::sweep) {
       s.sweep = sweep_of(j["sweep"], errors);
     } else if (base_ok) {
-      s.optimise = optimise_of(j["optimise"], s.base.params, errors);
+      s.optimise = optimise_of(j["optimise"], s.base_params(), errors);
     }
   }
   errors.throw_if_any();

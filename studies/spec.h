@@ -27,14 +27,14 @@
 #include <string>
 #include <vector>
 
-#include "core/bike_json.h"
-#include "core/engine.h"
+#include "core/design.h"
+#include "core/limits.h"
 
 namespace bikestab::studies {
 
-// Limits on one study (errors name them).
-inline constexpr int kMaxEvaluations = 100'000;        // optimise.max_evaluations
-inline constexpr std::size_t kMaxGridPoints = 40'000;  // product of the sweep axes' lengths
+// Limits on one study (core/limits.h; errors name them).
+inline constexpr int kMaxEvaluations = limits::kMaxEvaluations;          // optimise.max_evaluations
+inline constexpr std::size_t kMaxGridPoints = limits::kMaxGridPoints;  // product of the sweep axes' lengths
 inline constexpr int kDefaultMaxEvaluations = 1000;
 inline constexpr double kDefaultXtolRel = 1e-8;
 
@@ -49,7 +49,7 @@ std::string quantity_name(Quantity q);
 bool maximised(Objective o);  // stable_range, capsize_speed: larger is better
 
 struct SpeedRange {
-  double from = 0, to = 10;  // m/s, 0 <= from < to <= kMaxSpeed
+  double from = 0, to = 10;  // m/s, 0 <= from < to <= limits::kMaxSpeed
 };
 
 struct Axis {
@@ -86,9 +86,13 @@ struct OptimiseSpec {
 struct StudySpec {
   Kind kind = Kind::optimise;
   std::string name;
-  Bike base;
+  Bicycle base;              // benchmark-parametrised (the parser refuses others)
   nlohmann::json base_json;  // the BIKE as given (echoed in the canonical form)
   Model model = Model::closed_form;
+
+  const Params& base_params() const { return std::get<Params>(base.params); }
+  // The design of parameters `p` (the base with some parameters changed) under the spec's model.
+  Design design(const Params& p) const { return {{{}, p}, model}; }
   SpeedRange speed_range;
   SweepSpec sweep;        // kind == sweep
   OptimiseSpec optimise;  // kind == optimise

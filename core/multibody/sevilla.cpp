@@ -15,29 +15,6 @@ double& SevillaParams::operator[](std::size_t i) {
   return *table[i];
 }
 
-SevillaParams sevilla_from_values(const std::map<std::string, double>& values) {
-  SevillaParams s;
-  std::vector<FieldError> errors;
-  for (const auto& [name, value] : values) {
-    const auto it = std::find(kSevillaNames.begin(), kSevillaNames.end(), name);
-    if (it == kSevillaNames.end()) {
-      errors.push_back({name, format_number(value), "unknown field (expected one of the 25 sevilla parameters)"});
-      continue;
-    }
-    s[static_cast<std::size_t>(it - kSevillaNames.begin())] = value;
-  }
-  for (std::string_view name : kSevillaNames)
-    if (!values.count(std::string(name))) errors.push_back({std::string(name), "missing", "required field"});
-  if (!errors.empty()) throw ValidationError(std::move(errors));
-  return s;
-}
-
-std::map<std::string, double> sevilla_to_values(const SevillaParams& s) {
-  std::map<std::string, double> out;
-  for (std::size_t i = 0; i < SevillaParams::kCount; ++i) out[std::string(kSevillaNames[i])] = s[i];
-  return out;
-}
-
 namespace {
 
 // Same slack as the benchmark rules for the equalities thin shapes reach (a disc: Iyy = 2 Ixx).

@@ -38,10 +38,6 @@ inline constexpr std::array<std::string_view, SevillaParams::kCount> kSevillaNam
     "Rt",  "Rd",  "x3",  "z3",  "x4",   "z4",  "x5",  "z5",  "m2",   "m3",  "m4",  "m5", "I2x",
     "I2y", "I3x", "I3y", "I3z", "I3zx", "I4x", "I4y", "I4z", "I4xz", "I5x", "I5y", "g"};
 
-// The numbers of a Bike's `values` (bike_json.h) by name. Every missing and every unknown name
-// is a FieldError (ValidationError); the physical rules are check()'s.
-SevillaParams sevilla_from_values(const std::map<std::string, double>& values);
-std::map<std::string, double> sevilla_to_values(const SevillaParams& s);
 
 // Every rule a realisable sevilla bicycle must satisfy; empty when valid. Rules, mirroring the
 // benchmark's (core/parameters.h): finite numbers; g > 0; Rt, Rd > 0 (rolling wheels); m3, m4 > 0,
