@@ -1,0 +1,25 @@
+// The one table of input limits, the same over the CLI, the API and the studies (docs/API.md,
+// "Limits"). The input boundary (core/input.h) enforces each with one message wherever the
+// input comes from; the server adds what only HTTP has (body size, nesting).
+#pragma once
+
+#include <cstddef>
+
+namespace bikestab::limits {
+
+// Forward speeds, m/s: 0 <= v <= kMaxSpeed.
+inline constexpr double kMaxSpeed = 100.0;
+// Speeds of one sweep. 20,000 speeds cost ~8 ms to analyse and ~3.5 MB of JSON.
+inline constexpr std::size_t kMaxSweepSpeeds = 20'000;
+// Grid points of one study sweep (the product of its axes' lengths).
+inline constexpr std::size_t kMaxGridPoints = 40'000;
+// Evaluations of one optimisation.
+inline constexpr int kMaxEvaluations = 100'000;
+// Characters of a study's name.
+inline constexpr std::size_t kMaxNameLength = 200;
+// A request body, or a bicycle / study file read by the CLI, in bytes.
+inline constexpr std::size_t kMaxInputBytes = 256 * 1024;
+// Nesting of JSON input.
+inline constexpr int kMaxJsonDepth = 32;
+
+}  // namespace bikestab::limits
