@@ -11,13 +11,17 @@
 namespace bikestab {
 namespace {
 
+const Params& benchmark_params() {
+  return *find_preset("benchmark")->bicycle.benchmark();
+}
+
 const Canonical& benchmark_matrices() {
-  static const Canonical m = canonical_matrices(find_preset("benchmark")->params);
+  static const Canonical m = canonical_matrices(benchmark_params());
   return m;
 }
 
 void BM_CanonicalMatrices(benchmark::State& state) {
-  const Params p = find_preset("benchmark")->params;
+  const Params p = benchmark_params();
   for (auto _ : state) benchmark::DoNotOptimize(canonical_matrices(p));
 }
 BENCHMARK(BM_CanonicalMatrices);
@@ -70,13 +74,13 @@ BENCHMARK(BM_ModeStructure);
 // The exact band of one design from its parameters: matrices, structure, Routh-Hurwitz roots,
 // crossings (no sensitivities).
 void BM_ExactBand(benchmark::State& state) {
-  const Params p = find_preset("benchmark")->params;
+  const Params p = benchmark_params();
   for (auto _ : state) benchmark::DoNotOptimize(stability_band(canonical_matrices(p)));
 }
 BENCHMARK(BM_ExactBand);
 
 void BM_BandSensitivities(benchmark::State& state) {
-  const Params p = find_preset("benchmark")->params;
+  const Params p = benchmark_params();
   const Band b = stability_band(canonical_matrices(p));
   for (auto _ : state) benchmark::DoNotOptimize(band_sensitivities(p, b));
 }

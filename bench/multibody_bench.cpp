@@ -4,6 +4,8 @@
 // from the parameters, the equilibrium pitch (Newton), and M, C1, K0, K2 by one AD pass.
 #include <benchmark/benchmark.h>
 
+#include <variant>
+
 #include "core/canonical.h"
 #include "core/multibody/convert.h"
 #include "core/multibody/linearise.h"
@@ -13,27 +15,31 @@
 namespace bikestab {
 namespace {
 
+const multibody::SevillaParams& sevilla_thesis() {
+  return std::get<multibody::SevillaParams>(find_preset("sevilla-thesis")->bicycle.params);
+}
+
 void BM_ClosedForm(benchmark::State& state) {
-  const Params p = find_preset("benchmark")->params;
+  const Params p = *find_preset("benchmark")->bicycle.benchmark();
   for (auto _ : state) benchmark::DoNotOptimize(canonical_matrices(p));
 }
 BENCHMARK(BM_ClosedForm);
 
 void BM_MultibodyFromBenchmark(benchmark::State& state) {
-  const Params p = find_preset("benchmark")->params;
+  const Params p = *find_preset("benchmark")->bicycle.benchmark();
   for (auto _ : state) benchmark::DoNotOptimize(multibody::linearise(multibody::model_from_benchmark(p)));
 }
 BENCHMARK(BM_MultibodyFromBenchmark)->Unit(benchmark::kMicrosecond);
 
 void BM_MultibodyFromSevilla(benchmark::State& state) {
-  const auto s = multibody::sevilla_from_values(find_preset("sevilla-thesis")->values);
+  const auto& s = sevilla_thesis();
   for (auto _ : state) benchmark::DoNotOptimize(multibody::linearise(multibody::model_from_sevilla(s)));
 }
 BENCHMARK(BM_MultibodyFromSevilla)->Unit(benchmark::kMicrosecond);
 
 // The sevilla -> benchmark converter (equilibrium pitch and rotations), for reference.
 void BM_ConvertSevilla(benchmark::State& state) {
-  const auto s = multibody::sevilla_from_values(find_preset("sevilla-thesis")->values);
+  const auto& s = sevilla_thesis();
   for (auto _ : state) benchmark::DoNotOptimize(multibody::benchmark_from_sevilla(s));
 }
 BENCHMARK(BM_ConvertSevilla);

@@ -6,14 +6,18 @@
 // benchmark bicycle over w, c, lam, xB, zB, xH, zH for stable_range on [0, 10] m/s, GN_CRS2_LM,
 // seed 1) with xtol_rel = 0, so that it makes exactly the evaluations asked for. BM_BareBand computes stability_band()
 // for exactly the designs that optimisation visits (recorded once through the NLopt adapter), so the ratio of the two
-// rates is the cost of NLopt, the cache lookups and writes and the database.
+// rates is the cost of NLopt and the study's bookkeeping: by the cache policy (core/pipeline.h) a closed-form
+// evaluation is never looked up in the cache. On the multibody model the linearisation is cached, and the ratio of
+// BM_MultibodyBareBand to BM_MultibodyStudyCold includes the cache lookups and writes and the database.
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 
+#include "core/pipeline.h"
 #include "core/presets.h"
+#include "store/result_cache.h"
 #include "studies/runner.h"
 
 namespace bikestab::studies {
@@ -56,12 +60,13 @@ class FreshDatabase {
 std::vector<Params> visited_designs(const StudySpec& spec) {
   std::vector<Params> out;
   const OptimiseSpec& o = spec.optimise;
-  Params p = spec.base.params;
+  Params p = spec.base_params();
+  Workspace ws;  // no store: every evaluation computed
   minimise(minimise_options(spec),
            [&](std::span<const double> x) {
              for (std::size_t i = 0; i < x.size(); ++i) p[o.variables[i].parameter] = x[i];
              out.push_back(p);
-             return score(evaluate_design(p, spec.model, spec.speed_range), o, spec.speed_range).merit;
+             return score(evaluate_design(spec.design(p), spec.speed_range, ws), o, spec.speed_range).merit;
            },
            {});
   return out;
@@ -98,10 +103,11 @@ void BM_NloptAndEvaluation(benchmark::State& state) {
 }
 BENCHMARK(BM_NloptAndEvaluation)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The whole study on an empty database: every evaluation looked up, computed and written
-// (the writes committed before the clock stops, unless `flush` is false: then the clock stops
-// when the study has its result, as a user waits for it, and the cache's writer is still
-// committing).
+// The whole study on an empty database: every evaluation computed; on the multibody model its
+// linearisation also looked up and written (the writes committed before the clock stops, unless
+// `flush` is false: then the clock stops when the study has its result, as a user waits for it,
+// and the cache's writer is still committing). A closed-form study asks the cache nothing
+// (core/pipeline.h).
 void run_cold(benchmark::State& state, const json& doc, bool flush = true) {
   const StudySpec spec = parse_study_spec(doc);
   FreshDatabase db;
@@ -149,12 +155,9 @@ json multibody_optimisation() {
 void BM_MultibodyBareBand(benchmark::State& state) {
   const StudySpec spec = parse_study_spec(multibody_optimisation());
   const auto designs = visited_designs(spec);
+  Workspace ws;  // no store: every linearisation computed
   for (auto _ : state)
-    for (const Params& p : designs) {
-      Bike bike;
-      bike.params = p;
-      benchmark::DoNotOptimize(stability_band(linearise(bike, Model::multibody)));
-    }
+    for (const Params& p : designs) benchmark::DoNotOptimize(stability_band(linearise(spec.design(p), ws)));
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(designs.size()));
 }
 BENCHMARK(BM_MultibodyBareBand)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -164,19 +167,34 @@ void BM_MultibodyStudyCold(benchmark::State& state) {
 }
 BENCHMARK(BM_MultibodyStudyCold)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The same study again: every evaluation answered by the cache.
-void BM_StudyRepeated(benchmark::State& state) {
-  const StudySpec spec = parse_study_spec(optimisation(kEvaluations));
+// The same study again on the same cache. Closed form: every evaluation computed again (the
+// cache is never asked, core/pipeline.h); multibody: every linearisation answered by the cache.
+void run_repeated(benchmark::State& state, const json& doc) {
+  const StudySpec spec = parse_study_spec(doc);
   FreshDatabase db;
   store::ResultCache cache(db.path());
   StudyOptions o;
   o.cache = &cache;
   run_study(spec, o);
   cache.flush();
-  for (auto _ : state) benchmark::DoNotOptimize(run_study(spec, o));
-  state.SetItemsProcessed(state.iterations() * kEvaluations);
+  std::int64_t evaluations = 0;
+  for (auto _ : state) {
+    const StudySummary s = run_study(spec, o);
+    if (spec.model == Model::multibody && s.cache.misses != 0) state.SkipWithError("a repeat missed the cache");
+    evaluations += s.evaluations;
+  }
+  state.SetItemsProcessed(evaluations);
+}
+
+void BM_StudyRepeated(benchmark::State& state) {
+  run_repeated(state, optimisation(kEvaluations));
 }
 BENCHMARK(BM_StudyRepeated)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_MultibodyStudyRepeated(benchmark::State& state) {
+  run_repeated(state, multibody_optimisation());
+}
+BENCHMARK(BM_MultibodyStudyRepeated)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_Study10000Evaluations(benchmark::State& state) {
   run_cold(state, optimisation(10'000));
@@ -189,7 +207,7 @@ void BM_Sweep50x50BareBand(benchmark::State& state) {
   std::vector<Params> designs;
   for (const double c : spec.sweep.axes[0].values)
     for (const double lam : spec.sweep.axes[1].values) {
-      Params p = spec.base.params;
+      Params p = spec.base_params();
       p.c = c;
       p.lam = lam;
       if (check(p).empty()) designs.push_back(p);

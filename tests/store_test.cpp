@@ -1,13 +1,20 @@
-// The store: the SQLite adapter (WAL, migrations), the canonical cache keys and their hash, and
-// the result cache, on real database files in a temporary directory.
+// The store: the SQLite adapter (WAL, migrations), the canonical cache keys of core
+// (core/design_key.h) and their hash, and the result cache, which knows nothing of bicycles, on
+// real database files in a temporary directory.
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <bit>
 #include <cmath>
 #include <set>
+#include <span>
+#include <stdexcept>
+#include <string>
 #include <thread>
+#include <vector>
 
+#include "core/design_key.h"
+#include "core/input.h"
 #include "core/presets.h"
 #include "store/database.h"
 #include "store/result_cache.h"
@@ -19,12 +26,42 @@ namespace {
 
 using test::TempDir;
 
-Bike benchmark() {
-  const Preset* p = find_preset("benchmark");
-  Bike b;
-  b.name = p->name;
-  b.params = p->params;
+Bicycle benchmark() {
+  return find_preset("benchmark")->bicycle;
+}
+
+// The benchmark numbers of `b`, to change some.
+Params& params(Bicycle& b) {
+  return std::get<Params>(b.params);
+}
+
+// The benchmark with trail `c`.
+Bicycle benchmark_with_trail(double c) {
+  Bicycle b = benchmark();
+  params(b).c = c;
   return b;
+}
+
+// The key of a result of `kind` for `b` under `model`.
+StoreKey key_of(std::string_view kind, const Bicycle& b, Model model = Model::closed_form,
+                std::span<const double> extra = {}) {
+  return design_key(kind, Design{b, model}, extra);
+}
+
+// A number as the key holds it (core/design_key.h): the mark, then its 8 bytes, little-endian.
+std::string key_number(double x) {
+  const auto bits = std::bit_cast<std::uint64_t>(x);
+  std::string out(1, kNumberMark);
+  for (int b = 0; b < 8; ++b) out += static_cast<char>(bits >> (8 * b) & 0xff);
+  return out;
+}
+
+Bicycle read(const nlohmann::json& j) {
+  FieldErrors errors;
+  auto b = read_bicycle(j, "", errors);
+  EXPECT_TRUE(errors.empty()) << j.dump();
+  if (!b) throw std::logic_error("not a bicycle: " + j.dump());
+  return *b;
 }
 
 std::int64_t count_rows(Database& db, const std::string& table) {
@@ -104,18 +141,19 @@ TEST(Database, ReportsAnUnopenablePath) {
   EXPECT_THROW(Database(dir.file("no-such-dir/a.db")), StoreError);
 }
 
-// ---- Cache keys ----
+// ---- Cache keys (core/design_key.h) ----
 
-TEST(ResultKey, NamesEverythingTheResultDependsOn) {
-  const Bike b = benchmark();
-  const CacheKey k = result_key("band", b, Model::closed_form);
-  EXPECT_EQ(k.hash, key_hash(k.canonical));
-  const std::string text = canonical_text(k.canonical);
+TEST(DesignKey, NamesEverythingTheResultDependsOn) {
+  const Bicycle b = benchmark();
+  const StoreKey k = key_of("band", b);
+  EXPECT_EQ(k.hash, key_hash(k.bytes));
+  const std::string text = key_text(k.bytes);
   EXPECT_NE(text.find("engine " + std::string(engine_version())), std::string::npos);
   EXPECT_NE(text.find("\nkind band\n"), std::string::npos);
   EXPECT_NE(text.find("\nmodel closed-form\n"), std::string::npos);
+  EXPECT_NE(text.find("\nparametrisation benchmark\n"), std::string::npos);
   EXPECT_NE(text.find("\nlam 0.3141592653589793\n"), std::string::npos) << text;  // shortest exact digits
-  EXPECT_EQ(result_key("band", b, Model::closed_form).canonical, k.canonical);    // deterministic
+  EXPECT_EQ(key_of("band", b).bytes, k.bytes);                                    // deterministic
   // Every parameter, by name, with digits that read back to its exact bits; in the key, as its
   // 8 bytes behind the mark.
   for (std::size_t i = 0; i < Params::kCount; ++i) {
@@ -124,18 +162,20 @@ TEST(ResultKey, NamesEverythingTheResultDependsOn) {
     const std::size_t at = text.find(label);
     ASSERT_NE(at, std::string::npos) << kParamNames[i];
     const double x = std::strtod(text.c_str() + at + label.size(), nullptr);
-    EXPECT_EQ(std::bit_cast<std::uint64_t>(x), std::bit_cast<std::uint64_t>(b.params[i])) << kParamNames[i];
-    std::string number;
-    append_key_number(number, b.params[i]);
-    EXPECT_NE(k.canonical.find(label + number + "\n"), std::string::npos) << kParamNames[i];
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(x), std::bit_cast<std::uint64_t>((*b.benchmark())[i])) << kParamNames[i];
+    EXPECT_NE(k.bytes.find(label + key_number((*b.benchmark())[i]) + "\n"), std::string::npos) << kParamNames[i];
   }
+  // The name is not part of the key: the same numbers are the same result.
+  Bicycle renamed = b;
+  renamed.name = "my bicycle";
+  EXPECT_EQ(key_of("band", renamed).bytes, k.bytes);
 
-  EXPECT_NE(result_key("matrices", b, Model::closed_form).hash, k.hash);
-  EXPECT_NE(result_key("band", b, Model::multibody).hash, k.hash);
+  EXPECT_NE(key_of("matrices", b).hash, k.hash);
+  EXPECT_NE(key_of("band", b, Model::multibody).hash, k.hash);
   const std::vector<double> speeds = {0, 1, 2};
-  EXPECT_NE(result_key("band", b, Model::closed_form, speeds).hash, k.hash);
-  EXPECT_NE(result_key("band", b, Model::closed_form, std::vector<double>{0, 1, 2.0000000000000004}).hash,
-            result_key("band", b, Model::closed_form, speeds).hash);
+  EXPECT_NE(key_of("band", b, Model::closed_form, speeds).hash, k.hash);
+  EXPECT_NE(key_of("band", b, Model::closed_form, std::vector<double>{0, 1, 2.0000000000000004}).hash,
+            key_of("band", b, Model::closed_form, speeds).hash);
 }
 
 // The 64-bit hash finds rows and entries; a collision costs a miss, so it must be rare: 2^18
@@ -143,10 +183,10 @@ TEST(ResultKey, NamesEverythingTheResultDependsOn) {
 // share no hash (two random 64-bit hashes among 2^18 collide with probability 2e-9).
 TEST(KeyHash, NearbyKeysGetDistinctHashes) {
   std::set<std::uint64_t> seen;
-  Bike b = benchmark();
+  Bicycle b = benchmark();
   for (int i = 0; i < (1 << 17); ++i) {
-    b.params.c = std::nextafter(b.params.c, 1.0);
-    ASSERT_TRUE(seen.insert(result_key("band", b, Model::closed_form).hash).second) << i;
+    params(b).c = std::nextafter(params(b).c, 1.0);
+    ASSERT_TRUE(seen.insert(key_of("band", b).hash).second) << i;
   }
   std::string key;
   for (int n = 0; n < 600; ++n) {
@@ -158,40 +198,106 @@ TEST(KeyHash, NearbyKeysGetDistinctHashes) {
   }
 }
 
-TEST(ResultKey, OneUlpInAnyParameterIsAnotherKey) {
-  const Bike b = benchmark();
-  const std::uint64_t base = result_key("band", b, Model::closed_form).hash;
+TEST(DesignKey, OneUlpInAnyParameterIsAnotherKey) {
+  const Bicycle b = benchmark();
+  const StoreKey base = key_of("band", b);
   for (std::size_t i = 0; i < Params::kCount; ++i) {
-    Bike c = b;
-    c.params[i] = std::nextafter(c.params[i], INFINITY);
-    EXPECT_NE(result_key("band", c, Model::closed_form).hash, base) << kParamNames[i];
+    Bicycle c = b;
+    params(c)[i] = std::nextafter(params(c)[i], INFINITY);
+    const StoreKey k = key_of("band", c);
+    EXPECT_NE(k.hash, base.hash) << kParamNames[i];
+    EXPECT_NE(k.bytes, base.bytes) << kParamNames[i];
   }
 }
 
-TEST(ResultKey, SameNumbersSameKeyWhateverTheForm) {
-  const Bike from_preset = bike_from_json({{"preset", "benchmark"}, {"overrides", {{"c", 0.1}}}});
-  nlohmann::json params = params_to_json(find_preset("benchmark")->params);
-  params["c"] = 0.1;
-  const Bike explicit_params = bike_from_json({{"parameters", params}});
-  EXPECT_EQ(result_key("band", from_preset, Model::closed_form).canonical,
-            result_key("band", explicit_params, Model::closed_form).canonical);
+TEST(DesignKey, SameNumbersSameKeyWhateverTheForm) {
+  const Bicycle from_preset = read({{"preset", "benchmark"}, {"overrides", {{"c", 0.1}}}});
+  nlohmann::json numbers = params_to_json(*find_preset("benchmark")->bicycle.benchmark());
+  numbers["c"] = 0.1;
+  const Bicycle explicit_params = read({{"parameters", numbers}});
+  const Bicycle flat = read(numbers);
+  EXPECT_EQ(key_of("band", from_preset).bytes, key_of("band", explicit_params).bytes);
+  EXPECT_EQ(key_of("band", from_preset).bytes, key_of("band", flat).bytes);
+  EXPECT_EQ(key_of("band", from_preset).hash, key_of("band", flat).hash);
 }
 
-TEST(ResultKey, NamesOfOtherParametrisationsCannotForgeLines) {
-  Bike s;
-  s.parametrisation = "sevilla";
-  s.values = {{"a\nkind band", 1.0}};
-  const CacheKey k = result_key("sweep", s, Model::multibody);
-  const std::string text = canonical_text(k.canonical);
-  EXPECT_EQ(text.find("\nkind band\n1"), std::string::npos);
-  EXPECT_NE(text.find("a%0Akind%20band 1\n"), std::string::npos) << text;
+// A sevilla design's key: its parametrisation, then its 25 numbers under their own names, in
+// their order, and nothing else; never the key of a benchmark design.
+TEST(DesignKey, ASevillaDesignIsKeyedByItsOwnNumbers) {
+  const Bicycle s = find_preset("sevilla-thesis")->bicycle;
+  ASSERT_EQ(s.parametrisation(), Parametrisation::sevilla);
+  const auto& sp = std::get<multibody::SevillaParams>(s.params);
+  const StoreKey k = key_of("sweep", s, Model::multibody);
+  const std::string text = key_text(k.bytes);
+  const std::string header = "bikestab result v3\nengine " + std::string(engine_version()) +
+                             "\nkind sweep\nmodel multibody\nparametrisation sevilla\n";
+  ASSERT_EQ(text.substr(0, header.size()), header) << text;
+  std::string bytes = k.bytes.substr(0, header.size());
+  for (std::size_t i = 0; i < multibody::SevillaParams::kCount; ++i)
+    bytes.append(multibody::kSevillaNames[i]).append(" ").append(key_number(sp[i])).append("\n");
+  EXPECT_EQ(k.bytes, bytes) << text;  // exactly the header and the 25 numbers
+  EXPECT_NE(key_of("sweep", s, Model::closed_form).bytes, k.bytes);
+  EXPECT_NE(key_of("sweep", benchmark(), Model::multibody).hash, k.hash);
 }
 
 // ---- Result cache ----
 
+// The store knows nothing of bicycles: any bytes under any hash, a value of any bytes; a key of
+// another text under the same hash is a miss, in memory and in the file; the values survive
+// reopening the file.
+TEST(ResultCache, StoresArbitraryKeysAndValues) {
+  TempDir dir;
+  const std::vector<std::pair<StoreKey, std::string>> entries = {
+      {{"alpha", 1}, "one"},
+      {{"beta", 2}, std::string("two") + '\0' + "with a zero byte"},
+      {{std::string(1, '\0') + "\xff\xfe not UTF-8 \x01", 0xffff'ffff'ffff'fffeULL}, "\xc3\xa9t\xc3\xa9"},
+      {{"", 0}, ""},
+      {{std::string(10000, 'k'), key_hash(std::string(10000, 'k'))}, std::string(100000, 'v')},
+  };
+  const StoreKey collides{"gamma", 1};  // another key with alpha's hash
+  auto expect_all = [&](ResultCache& cache, const char* where) {
+    for (const auto& [k, v] : entries) {
+      const auto hit = cache.find(k);
+      ASSERT_TRUE(hit) << where << ": " << k.hash;
+      EXPECT_EQ(*hit, v) << where << ": " << k.hash;
+    }
+    EXPECT_FALSE(cache.find(collides)) << where;
+    EXPECT_FALSE(cache.find(StoreKey{"alpha", 3})) << where;  // alpha's bytes, another hash
+  };
+  {
+    ResultCache cache(dir.file("any.db"));
+    for (const auto& [k, v] : entries) {
+      EXPECT_FALSE(cache.find(k));
+      cache.put(k, v);
+    }
+    expect_all(cache, "in memory");
+    cache.flush();
+    EXPECT_EQ(cache.committed_rows(), static_cast<std::int64_t>(entries.size()));
+    EXPECT_EQ(cache.stats().write_errors, 0);
+  }
+  {
+    ResultCache reopened(dir.file("any.db"));
+    expect_all(reopened, "from the file");
+    expect_all(reopened, "from the file, then memory");
+    EXPECT_EQ(reopened.stats().read_errors, 0);
+
+    // The colliding key stored too: whichever of the two the store keeps, a lookup of the other
+    // never answers with its value.
+    reopened.put(collides, "three");
+    EXPECT_EQ(reopened.find(collides).value_or(""), "three");
+    EXPECT_NE(reopened.find(entries[0].first).value_or(""), "three");
+    reopened.flush();
+  }
+  ResultCache again(dir.file("any.db"));
+  EXPECT_EQ(again.find(collides).value_or(""), "three");
+  EXPECT_NE(again.find(entries[0].first).value_or(""), "three");
+  for (std::size_t i = 1; i < entries.size(); ++i)
+    EXPECT_EQ(again.find(entries[i].first).value_or("(missing)"), entries[i].second) << i;
+}
+
 TEST(ResultCache, StoresFindsAndPersists) {
   TempDir dir;
-  const CacheKey k = result_key("band", benchmark(), Model::closed_form);
+  const StoreKey k = key_of("band", benchmark());
   {
     ResultCache cache(dir.file("c.db"));
     EXPECT_FALSE(cache.find(k));
@@ -211,7 +317,7 @@ TEST(ResultCache, StoresFindsAndPersists) {
 }
 
 // `value` stored under `k` and committed, by a cache that is closed again.
-void store_committed(const std::string& db, const CacheKey& k, const std::string& value) {
+void store_committed(const std::string& db, const StoreKey& k, const std::string& value) {
   ResultCache cache(db);
   cache.put(k, value);
   cache.flush();
@@ -221,12 +327,8 @@ void store_committed(const std::string& db, const CacheKey& k, const std::string
 // once they have left memory, in a cache opened afresh), newer ones stay, repeated puts keep one row.
 TEST(ResultCache, KeepsTheNewestRowsUpToItsLimit) {
   TempDir dir;
-  std::vector<CacheKey> keys;
-  for (int i = 0; i < 50; ++i) {
-    Bike b = benchmark();
-    b.params.c = 0.05 + 0.001 * i;
-    keys.push_back(result_key("band", b, Model::closed_form));
-  }
+  std::vector<StoreKey> keys;
+  for (int i = 0; i < 50; ++i) keys.push_back(key_of("band", benchmark_with_trail(0.05 + 0.001 * i)));
   {
     ResultCache cache(dir.file("t.db"), 20);
     for (int i = 0; i < 50; ++i) {
@@ -252,13 +354,13 @@ TEST(ResultCache, KeepsTheNewestRowsUpToItsLimit) {
 
 TEST(ResultCache, AHashCollisionIsAMissNotAWrongAnswer) {
   TempDir dir;
-  const CacheKey k = result_key("band", benchmark(), Model::closed_form);
+  const StoreKey k = key_of("band", benchmark());
   store_committed(dir.file("c.db"), k, "{}");
   {
     // Another text stored under the same hash, as a collision would.
     Database db(dir.file("c.db"));
     db.prepare("UPDATE results SET canonical = ? WHERE key = ?")
-        .bind(1, canonical_text(k.canonical) + "x")
+        .bind(1, key_text(k.bytes) + "x")
         .bind(2, static_cast<std::int64_t>(k.hash))
         .step();
   }
@@ -268,7 +370,7 @@ TEST(ResultCache, AHashCollisionIsAMissNotAWrongAnswer) {
 
 TEST(ResultCache, DropsResultsOfOtherEngineVersionsOnOpen) {
   TempDir dir;
-  store_committed(dir.file("c.db"), result_key("band", benchmark(), Model::closed_form), "{}");
+  store_committed(dir.file("c.db"), key_of("band", benchmark()), "{}");
   {
     Database db(dir.file("c.db"));
     db.exec("UPDATE results SET engine = 'an older engine'");
@@ -279,7 +381,7 @@ TEST(ResultCache, DropsResultsOfOtherEngineVersionsOnOpen) {
 
 TEST(ResultCache, RecentResultsAreServedFromMemoryAndMemoryIsBounded) {
   TempDir dir;
-  const CacheKey first = result_key("band", benchmark(), Model::closed_form);
+  const StoreKey first = key_of("band", benchmark());
   store_committed(dir.file("c.db"), first, "first");
   ResultCache cache(dir.file("c.db"));
   EXPECT_EQ(cache.find(first).value_or(""), "first");  // from the database ...
@@ -290,11 +392,8 @@ TEST(ResultCache, RecentResultsAreServedFromMemoryAndMemoryIsBounded) {
   // Push `first` out of memory with newer results: it is still found, in the database.
   const std::string big(1 << 20, 'x');
   const std::size_t n = ResultCache::kMemoryBytes / big.size() + 2;
-  for (std::size_t i = 0; i < n; ++i) {
-    Bike b = benchmark();
-    b.params.c = 0.1 + 1e-3 * static_cast<double>(i);
-    cache.put(result_key("band", b, Model::closed_form), big);
-  }
+  for (std::size_t i = 0; i < n; ++i)
+    cache.put(key_of("band", benchmark_with_trail(0.1 + 1e-3 * static_cast<double>(i))), big);
   cache.flush();
   const auto before = cache.stats().memory_hits;
   EXPECT_EQ(cache.find(first).value_or(""), "first");
@@ -303,12 +402,10 @@ TEST(ResultCache, RecentResultsAreServedFromMemoryAndMemoryIsBounded) {
 
 TEST(ResultCache, KeysNeverStoredMissWithoutReadingTheDatabase) {
   TempDir dir;
-  const CacheKey stored = result_key("band", benchmark(), Model::closed_form);
+  const StoreKey stored = key_of("band", benchmark());
   store_committed(dir.file("c.db"), stored, "stored");
   ResultCache cache(dir.file("c.db"));
-  Bike other = benchmark();
-  other.params.c = 0.5;
-  EXPECT_FALSE(cache.find(result_key("band", other, Model::closed_form)));
+  EXPECT_FALSE(cache.find(key_of("band", benchmark_with_trail(0.5))));
   EXPECT_EQ(cache.stats().filtered, 1);                  // answered by the filter
   EXPECT_EQ(cache.find(stored).value_or(""), "stored");  // a row present on open passes it
   EXPECT_EQ(cache.stats().filtered, 1);
@@ -317,10 +414,10 @@ TEST(ResultCache, KeysNeverStoredMissWithoutReadingTheDatabase) {
 TEST(ResultCache, AnotherTextUnderTheSameHashIsAMissInMemoryToo) {
   TempDir dir;
   ResultCache cache(dir.file("c.db"));
-  const CacheKey k = result_key("band", benchmark(), Model::closed_form);
+  const StoreKey k = key_of("band", benchmark());
   cache.put(k, "{}");
-  CacheKey forged = k;
-  forged.canonical += "x";
+  StoreKey forged = k;
+  forged.bytes += "x";
   EXPECT_FALSE(cache.find(forged));
   cache.flush();
   EXPECT_FALSE(cache.find(forged));
@@ -336,9 +433,7 @@ TEST(ResultCache, ManyThreadsWriteAndReadConsistently) {
   for (int t = 0; t < kThreads; ++t)
     threads.emplace_back([&, t] {
       for (int i = 0; i < kEach; ++i) {
-        Bike b = benchmark();
-        b.params.c = 0.01 * t + 1e-5 * i;
-        const CacheKey k = result_key("band", b, Model::closed_form);
+        const StoreKey k = key_of("band", benchmark_with_trail(0.01 * t + 1e-5 * i));
         const std::string value = std::to_string(t) + ":" + std::to_string(i);
         cache.put(k, value);
         if (cache.find(k).value_or("") != value) ++wrong;

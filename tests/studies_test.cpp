@@ -1,7 +1,9 @@
-// Studies (docs/STUDIES.md): spec validation, the NLopt adapter, evaluations and their cache
-// keys, the optimisation and the sweep of "Must show", determinism, cancellation, the API with
-// its limits and errors, the CLI, and the kill -9 and restart of a real `bikestab serve`.
-// References are computed independently by core (stability_band, check), never copied in.
+// Studies (docs/STUDIES.md): spec validation, the NLopt adapter, evaluations, their cache keys
+// and the cache policy (core/pipeline.h: a multibody design's linearisation is cached, a
+// closed-form evaluation never looked up), the optimisation and the sweep of "Must show",
+// determinism, cancellation, the API with its limits and errors, the CLI, and the kill -9 and
+// restart of a real `bikestab serve`. References are computed independently by core
+// (stability_band, check, the pipeline without a store), never copied in.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -9,20 +11,26 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <random>
 #include <regex>
 #include <thread>
 
+#include "core/design_key.h"
+#include "core/input.h"
+#include "core/pipeline.h"
 #include "core/presets.h"
 #include "core/results_json.h"
 #include "server/api.h"
 #include "server/server.h"
-#include "store/design_keys.h"
+#include "store/result_cache.h"
 #include "store/studies_store.h"
 #include "studies/job.h"
 #include "studies/runner.h"
@@ -49,7 +57,12 @@ bool eventually(F&& ready, std::chrono::seconds limit = std::chrono::seconds(60)
 }
 
 const Params& benchmark() {
-  return find_preset("benchmark")->params;
+  return *find_preset("benchmark")->bicycle.benchmark();
+}
+
+// The design of parameters `p` under `model`.
+Design design_of(const Params& p, Model model) {
+  return {{{}, p}, model};
 }
 
 json example(const std::string& name) {
@@ -70,6 +83,13 @@ json must_show_optimisation(int evaluations = 1000, int seed = 1) {
 // 1.6 rad include unrealisable designs (|lam| < pi/2).
 json trail_by_tilt_sweep() {
   return example("trail-by-tilt.json");
+}
+
+// A study on the multibody model, whose linearisations (~30 us a design) the cache keeps: the
+// one to test caching with (a closed-form evaluation is never looked up, core/pipeline.h).
+json on_multibody(json doc) {
+  doc["model"] = "multibody";
+  return doc;
 }
 
 json without_statistics(json result) {
@@ -111,13 +131,70 @@ StudyRun run(const json& doc, store::ResultCache& cache, std::function<bool()> c
   return r;
 }
 
+// The 26 numbers of a flat JSON object, read through the input boundary (which also applies
+// the physical rules).
 Params params_of(const json& j) {
-  return parse_parameters(j);
+  FieldErrors errors;
+  const auto b = read_bicycle(j, "", errors);
+  if (!b || !b->benchmark()) {
+    ADD_FAILURE() << "not a benchmark bicycle: " << j.dump();
+    return {};
+  }
+  return *b->benchmark();
 }
 
-double band_length(const Params& p, const SpeedRange& range) {
-  return stable_length(stability_band(canonical_matrices(p)).stable_intervals, range);
+// The matrices of a design by the pipeline without a store: computed, never cached.
+Canonical computed_matrices(const Params& p, Model model) {
+  Workspace ws;
+  return linearise(design_of(p, model), ws);
 }
+
+double band_length(const Params& p, const SpeedRange& range, Model model = Model::closed_form) {
+  return stable_length(stability_band(computed_matrices(p, model)).stable_intervals, range);
+}
+
+// The bits of two linearisations compare equal: every entry of the four matrices, and g.
+bool same_bits(const Canonical& a, const Canonical& b) {
+  for (const auto& [x, y] : {std::pair{&a.M, &b.M}, {&a.C1, &b.C1}, {&a.K0, &b.K0}, {&a.K2, &b.K2}})
+    if (std::memcmp(x->data(), y->data(), 4 * sizeof(double)) != 0) return false;
+  return std::bit_cast<std::uint64_t>(a.g) == std::bit_cast<std::uint64_t>(b.g);
+}
+
+std::uint64_t bits(double x) {
+  return std::bit_cast<std::uint64_t>(x);
+}
+std::optional<std::uint64_t> bits(const std::optional<double>& x) {
+  return x ? std::optional(bits(*x)) : std::nullopt;
+}
+
+// Two evaluations hold the same numbers, bit for bit.
+void expect_same_bits(const Evaluation& a, const Evaluation& b, const std::string& what) {
+  EXPECT_EQ(a.realisable, b.realisable) << what;
+  ASSERT_EQ(a.stable_intervals.size(), b.stable_intervals.size()) << what;
+  for (std::size_t i = 0; i < a.stable_intervals.size(); ++i) {
+    EXPECT_EQ(bits(a.stable_intervals[i].lo), bits(b.stable_intervals[i].lo)) << what;
+    EXPECT_EQ(bits(a.stable_intervals[i].hi), bits(b.stable_intervals[i].hi)) << what;
+  }
+  EXPECT_EQ(bits(a.weave_speed), bits(b.weave_speed)) << what;
+  EXPECT_EQ(bits(a.capsize_speed), bits(b.capsize_speed)) << what;
+  EXPECT_EQ(bits(a.margin), bits(b.margin)) << what;
+}
+
+// A ResultStore in memory that records what the pipeline asks of it.
+class RecordingStore : public ResultStore {
+ public:
+  std::optional<std::string> find(const StoreKey& key) override {
+    found.push_back(key);
+    const auto it = values.find(key.bytes);
+    return it == values.end() ? std::nullopt : std::optional(it->second);
+  }
+  void put(StoreKey key, std::string value) override {
+    values[key.bytes] = value;
+    put_keys.push_back(std::move(key));
+  }
+  std::vector<StoreKey> found, put_keys;
+  std::map<std::string, std::string> values;
+};
 
 // ---- Spec ----
 
@@ -171,11 +248,14 @@ TEST(StudySpec, ErrorsNameTheFieldTheValueAndTheRule) {
   doc["speed_range"] = {3, 2};
   expect_error(doc, "speed_range[1]", "2", "must be > speed_range[0] (3)");
   doc["speed_range"] = {0, 101};
-  expect_error(doc, "speed_range[1]", "101", "speed must be in [0, 100] m/s");
+  expect_error(doc, "speed_range[1]", "101", "speed must be a finite number of m/s in [0, 100]");
 
   doc = must_show_optimisation();
   doc["base"] = {{"preset", "benchmark"}, {"overrides", {{"zB", 0.1}}}};
-  expect_error(doc, "base.zB", "0.1", "mass centre must be above the ground: z < 0 (z points down)");
+  expect_error(doc, "base.overrides.zB", "0.1", "mass centre must be above the ground: z < 0 (z points down)");
+  doc["base"] = {{"parameters", params_to_json(benchmark())}};
+  doc["base"]["parameters"]["zB"] = 0.1;
+  expect_error(doc, "base.parameters.zB", "0.1", "mass centre must be above the ground: z < 0 (z points down)");
 
   doc = must_show_optimisation();
   doc["base"] = {{"preset", "sevilla-thesis"}};
@@ -320,66 +400,220 @@ TEST(NloptAdapter, CountsEvaluationsAndStopsWhenAsked) {
   EXPECT_EQ(s.message, "variable 0: the starting point lies outside its bounds");
 }
 
-// ---- Evaluations, cache keys ----
+// ---- Evaluations, the cache policy, cache keys ----
 
-TEST(StudyEvaluation, CachedTextGivesTheSameBits) {
+// A workspace whose results worth caching (core/pipeline.h) go to, and come from, `store`.
+Workspace using_store(ResultStore* store) {
+  Workspace ws;
+  ws.store = store;
+  return ws;
+}
+
+// The cached part of an evaluation is the multibody linearisation (core/pipeline.h): an
+// evaluation whose matrices come from the cache, from memory or from the file, is the computed
+// one bit for bit, on the plateau (where the margin is computed from them) too. A closed-form
+// evaluation asks the store nothing, and an unrealisable design is neither computed nor looked up.
+TEST(StudyEvaluation, CachedLinearisationsGiveTheSameBits) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-1, 1);
-  int plateau = 0;
-  for (int k = 0; k < 300; ++k) {
+  std::vector<Params> designs;
+  for (int k = 0; k < 100; ++k) {
     Params p = benchmark();
     p.c = 0.08 + 0.1 * u(rng);
     p.lam = 0.3 + 0.3 * u(rng);
     p.xH = 0.9 + 0.2 * u(rng);
-    const Evaluation e = evaluate_design(p, Model::closed_form, {0, 10});
-    ASSERT_TRUE(e.realisable);
-    const Evaluation back = evaluation_from_text(evaluation_to_text(e));
-    EXPECT_EQ(evaluation_to_text(back), evaluation_to_text(e));
-    ASSERT_EQ(back.stable_intervals.size(), e.stable_intervals.size());
-    for (std::size_t i = 0; i < e.stable_intervals.size(); ++i) {
-      EXPECT_EQ(std::bit_cast<std::uint64_t>(back.stable_intervals[i].lo),
-                std::bit_cast<std::uint64_t>(e.stable_intervals[i].lo));
-      EXPECT_EQ(back.stable_intervals[i].hi, e.stable_intervals[i].hi);
-    }
-    EXPECT_EQ(back.weave_speed, e.weave_speed);
-    EXPECT_EQ(back.capsize_speed, e.capsize_speed);
-    EXPECT_EQ(back.margin, e.margin);
-    if (e.margin) ++plateau;
+    designs.push_back(p);
   }
-  EXPECT_GT(plateau, 0);  // the sample reaches the plateau, where the margin is stored too
+  const SpeedRange range{0, 10};
+  std::vector<Evaluation> computed;
+  int plateau = 0;
+  TempDir dir;
+  {
+    store::ResultCache cache(dir.file("e.db"));
+    for (const Params& p : designs) {
+      const Design d = design_of(p, Model::multibody);
+      Workspace none;
+      computed.push_back(evaluate_design(d, range, none));
+      ASSERT_TRUE(computed.back().realisable);
+      if (computed.back().margin) ++plateau;
+
+      Workspace first = using_store(&cache);
+      expect_same_bits(evaluate_design(d, range, first), computed.back(), "computed and stored");
+      EXPECT_EQ(first.counts.misses, 1);
+      EXPECT_EQ(first.counts.hits, 0);
+      Workspace second = using_store(&cache);
+      expect_same_bits(evaluate_design(d, range, second), computed.back(), "from memory");
+      EXPECT_EQ(second.counts.hits, 1);
+      EXPECT_EQ(second.counts.misses, 0);
+
+      // The same numbers on the closed form: computed, the store never asked.
+      Workspace closed = using_store(&cache);
+      Workspace closed_none;
+      expect_same_bits(evaluate_design(design_of(p, Model::closed_form), range, closed),
+                       evaluate_design(design_of(p, Model::closed_form), range, closed_none), "closed form");
+      EXPECT_EQ(closed.counts.hits, 0);
+      EXPECT_EQ(closed.counts.misses, 0);
+    }
+    const auto st = cache.stats();
+    EXPECT_EQ(st.hits, static_cast<std::int64_t>(designs.size()));
+    EXPECT_EQ(st.misses, static_cast<std::int64_t>(designs.size()));
+    cache.flush();
+    EXPECT_EQ(cache.committed_rows(), static_cast<std::int64_t>(designs.size()));
+  }
+  EXPECT_GT(plateau, 0);  // the sample reaches the plateau, where the margin comes from the matrices too
+
+  // From the file: the stored text reads back to the same bits.
+  store::ResultCache reopened(dir.file("e.db"));
+  for (std::size_t i = 0; i < designs.size(); ++i) {
+    Workspace ws = using_store(&reopened);
+    expect_same_bits(evaluate_design(design_of(designs[i], Model::multibody), range, ws), computed[i], "from the file");
+    EXPECT_EQ(ws.counts.hits, 1);
+    EXPECT_EQ(ws.counts.misses, 0);
+  }
+  EXPECT_EQ(reopened.stats().memory_hits, 0);
 
   Params bad = benchmark();
   bad.lam = 2.0;
-  const Evaluation e = evaluate_design(bad, Model::closed_form, {0, 10});
-  ASSERT_FALSE(e.realisable);
-  EXPECT_EQ(e.errors.at(0).field, "lam");
-  const Evaluation back = evaluation_from_text(evaluation_to_text(e));
-  EXPECT_FALSE(back.realisable);
-  EXPECT_EQ(back.errors.at(0).message, e.errors.at(0).message);
-  EXPECT_THROW(evaluation_from_text("{\"realisable\":"), std::runtime_error);
+  for (const Model model : {Model::closed_form, Model::multibody}) {
+    Workspace ws = using_store(&reopened);
+    const Evaluation e = evaluate_design(design_of(bad, model), range, ws);
+    ASSERT_FALSE(e.realisable);
+    EXPECT_EQ(e.errors.at(0).field, "lam");
+    EXPECT_EQ(e.errors.at(0).message, "steer axis tilt must satisfy |lam| < pi/2");
+    EXPECT_EQ(ws.counts.hits + ws.counts.misses, 0);
+  }
 }
 
-TEST(StudyEvaluation, DesignKeysEqualResultKeys) {
-  Bike base;
-  base.params = benchmark();
-  const store::DesignKeys keys(kEvaluationKind, base, Model::closed_form, {0, 10});
-  EXPECT_TRUE(keys.fast());
+// Every preset's multibody linearisation (benchmark and sevilla parametrisations) served by a
+// ResultCache, from memory and from the file, is the freshly computed one, bit for bit.
+TEST(StudyEvaluation, EveryPresetsCachedLinearisationIsTheComputedOne) {
+  TempDir dir;
+  ASSERT_FALSE(presets().empty());
+  std::vector<Canonical> computed;
+  {
+    store::ResultCache cache(dir.file("p.db"));
+    for (const Preset& preset : presets()) {
+      const Design d = make_design(preset.bicycle, Model::multibody);
+      Workspace none;
+      computed.push_back(linearise(d, none));
+      Workspace first = using_store(&cache);
+      EXPECT_TRUE(same_bits(linearise(d, first), computed.back())) << preset.name;
+      EXPECT_EQ(first.counts.misses, 1) << preset.name;
+      EXPECT_EQ(first.counts.hits, 0) << preset.name;
+      Workspace second = using_store(&cache);
+      EXPECT_TRUE(same_bits(linearise(d, second), computed.back())) << preset.name;
+      EXPECT_EQ(second.counts.hits, 1) << preset.name;
+      EXPECT_EQ(second.counts.misses, 0) << preset.name;
+    }
+    cache.flush();
+  }
+  store::ResultCache reopened(dir.file("p.db"));
+  for (std::size_t i = 0; i < presets().size(); ++i) {
+    const Preset& preset = presets()[i];
+    Workspace ws = using_store(&reopened);
+    EXPECT_TRUE(same_bits(linearise(make_design(preset.bicycle, Model::multibody), ws), computed[i])) << preset.name;
+    EXPECT_EQ(ws.counts.hits, 1) << preset.name;
+  }
+  EXPECT_EQ(reopened.stats().memory_hits, 0);  // every one of them read from the file
+}
+
+// The key of a design is its numbers exactly (core/design_key.h): keyed afresh from the same
+// numbers (another Params, another name, or through the input boundary) it is the same key;
+// any of the 26 parameters one ulp away, or 0 against -0, is another key.
+TEST(StudyEvaluation, TheKeyOfADesignIsItsNumbersExactly) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-1, 1);
+  const std::vector<double> speeds = {0, 10};
+  int through_input = 0;
   for (int k = 0; k < 200; ++k) {
-    Bike b = base;
+    Params p = benchmark();
     for (std::size_t i = 0; i < Params::kCount; ++i)
-      if (k % 3 == 0 || i == k % Params::kCount) b.params[i] *= 1 + 0.3 * u(rng);
-    if (k == 5) b.params.c = -0.0;
-    if (k == 6) b.params.w = 1e-300;
-    const std::vector<double> speeds = {0, 10};
-    const store::CacheKey want = store::result_key(kEvaluationKind, b, Model::closed_form, speeds);
-    const store::CacheKey got = keys.key(b.params);
-    EXPECT_EQ(got.canonical, want.canonical);
-    EXPECT_EQ(got.hash, want.hash);
-    EXPECT_EQ(got.kind, want.kind);
-    EXPECT_EQ(got.model, want.model);
+      if (k % 3 == 0 || i == k % Params::kCount) p[i] *= 1 + 0.3 * u(rng);
+    if (k == 5) p.c = -0.0;
+    if (k == 6) p.w = 1e-300;
+    const Model model = k % 2 ? Model::multibody : Model::closed_form;
+    const StoreKey key = design_key("linearisation", design_of(p, model), speeds);
+    EXPECT_EQ(key.hash, key_hash(key.bytes));
+
+    auto fresh_key = [&](const Params& numbers) {
+      Params q;
+      for (std::size_t i = 0; i < Params::kCount; ++i) q[i] = numbers[i];
+      Design d{{"keyed afresh " + std::to_string(k), q}, model};
+      return design_key("linearisation", d, std::vector<double>(speeds));
+    };
+    const StoreKey again = fresh_key(p);
+    EXPECT_EQ(again.bytes, key.bytes) << k;
+    EXPECT_EQ(again.hash, key.hash) << k;
+    if (check(p).empty()) {
+      const Params read = params_of(params_to_json(p));
+      EXPECT_EQ(design_key("linearisation", design_of(read, model), speeds).bytes, key.bytes) << k;
+      ++through_input;
+    }
+
+    for (std::size_t i = 0; i < Params::kCount; ++i) {
+      Params q = p;
+      q[i] = std::nextafter(q[i], INFINITY);
+      const StoreKey changed = design_key("linearisation", design_of(q, model), speeds);
+      EXPECT_NE(changed.bytes, key.bytes) << k << " " << kParamNames[i];
+      EXPECT_NE(changed.hash, key.hash) << k << " " << kParamNames[i];
+      const StoreKey changed_again = fresh_key(q);
+      EXPECT_EQ(changed_again.bytes, changed.bytes) << k << " " << kParamNames[i];
+      EXPECT_EQ(changed_again.hash, changed.hash) << k << " " << kParamNames[i];
+    }
+    if (k == 5) {
+      Params plus = p;
+      plus.c = 0.0;
+      EXPECT_NE(design_key("linearisation", design_of(plus, model), speeds).bytes, key.bytes);
+    }
   }
+  EXPECT_GT(through_input, 100);
+}
+
+// What the pipeline asks the store for a multibody design: one lookup under
+// design_key("linearisation", design), and on a miss one put of the matrices under it. A
+// malformed value stored there makes linearise() throw (a corrupted cache is never taken for a
+// result, nor for an unrealisable design).
+TEST(StudyEvaluation, AMalformedStoredLinearisationThrows) {
+  const Design d = design_of(benchmark(), Model::multibody);
+  const StoreKey key = design_key("linearisation", d);
+  RecordingStore recording;
+  Workspace ws = using_store(&recording);
+  Workspace none;
+  const Canonical computed = linearise(d, none);
+  EXPECT_TRUE(same_bits(linearise(d, ws), computed));
+  ASSERT_EQ(recording.found.size(), 1u);
+  EXPECT_EQ(recording.found[0].bytes, key.bytes);
+  EXPECT_EQ(recording.found[0].hash, key.hash);
+  ASSERT_EQ(recording.put_keys.size(), 1u);
+  EXPECT_EQ(recording.put_keys[0].bytes, key.bytes);
+  EXPECT_TRUE(same_bits(linearise(d, ws), computed));  // answered by the store
+  EXPECT_EQ(ws.counts.hits, 1);
+  EXPECT_EQ(ws.counts.misses, 1);
+  EXPECT_EQ(recording.put_keys.size(), 1u);
+  const std::string good = recording.values.at(key.bytes);
+
+  TempDir dir;
+  store::ResultCache cache(dir.file("m.db"));
+  std::string garbled = good;
+  garbled[garbled.find(' ') + 1] = 'x';
+  for (const std::string& bad :
+       {std::string(), std::string("not a linearisation"), good.substr(0, good.rfind(' ')), good + " 1", garbled}) {
+    cache.put(key, bad);
+    Workspace w = using_store(&cache);
+    try {
+      linearise(d, w);
+      ADD_FAILURE() << "read \"" << bad << "\" as a linearisation";
+    } catch (const ValidationError& e) {
+      ADD_FAILURE() << "a malformed value taken for a broken rule: " << e.what();
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("malformed"), std::string::npos) << e.what();
+    }
+    Workspace w2 = using_store(&cache);
+    EXPECT_THROW(evaluate_design(d, {0, 10}, w2), std::runtime_error) << bad;
+  }
+  cache.put(key, good);
+  Workspace w = using_store(&cache);
+  EXPECT_TRUE(same_bits(linearise(d, w), computed));
 }
 
 TEST(StudyEvaluation, PlateauMarginIsTheLeastUnstableGrowthRate) {
@@ -390,7 +624,8 @@ TEST(StudyEvaluation, PlateauMarginIsTheLeastUnstableGrowthRate) {
   p.zB = -0.8;
   p.xH = 0.8;
   const SpeedRange range{0, 10};
-  const Evaluation e = evaluate_design(p, Model::closed_form, range);
+  Workspace ws;
+  const Evaluation e = evaluate_design(design_of(p, Model::closed_form), range, ws);
   ASSERT_TRUE(e.realisable);
   EXPECT_EQ(stable_length(e.stable_intervals, range), 0);
   ASSERT_TRUE(e.margin);
@@ -412,14 +647,14 @@ TEST(StudyEvaluation, PlateauMarginIsTheLeastUnstableGrowthRate) {
   const Score on_plateau = score(e, spec, range);
   EXPECT_GT(on_plateau.merit, 0);
   p.c = 0.005;
-  const Evaluation closer = evaluate_design(p, Model::closed_form, range);
+  const Evaluation closer = evaluate_design(design_of(p, Model::closed_form), range, ws);
   ASSERT_TRUE(closer.margin);
   EXPECT_LT(score(closer, spec, range).merit, on_plateau.merit);
 }
 
 // ---- Must show: the optimisation ----
 
-TEST(StudyOptimisation, WidensTheBenchmarkBandAndARerunComesFromTheCache) {
+TEST(StudyOptimisation, WidensTheBenchmarkBandAndIsNeverLookedUpInTheCache) {
   TempDir dir;
   store::ResultCache cache(dir.file("cache.db"));
   const json doc = must_show_optimisation();
@@ -466,16 +701,70 @@ TEST(StudyOptimisation, WidensTheBenchmarkBandAndARerunComesFromTheCache) {
   EXPECT_EQ(running, best_length);
   EXPECT_EQ(s.evaluations, 1000);
   EXPECT_EQ(first.result["stop"]["reason"], "max_evaluations");
-  EXPECT_GT(first.result["statistics"]["cache_misses"].get<int>(), 900);
+  // The cache policy (core/pipeline.h): a closed-form evaluation costs less than a lookup, so
+  // the study asks the store nothing and stores nothing.
+  EXPECT_EQ(first.result["statistics"]["cache_hits"], 0);
+  EXPECT_EQ(first.result["statistics"]["cache_misses"], 0);
+  EXPECT_EQ(first.result["statistics"]["not_computed"], 0);
   // The base's and the best's eigenvalues over the speed range, from core's sweep.
   EXPECT_EQ(first.result["best"]["eigenvalues"]["speeds"].size(), static_cast<std::size_t>(kResultSpeeds));
 
+  // The same spec and seed again: every evaluation computed again, the same result.
+  cache.flush();
+  const StudyRun again = run(doc, cache);
+  EXPECT_EQ(again.summary.cache.hits, 0);
+  EXPECT_EQ(again.summary.cache.misses, 0);
+  EXPECT_EQ(again.result, first.result);
+  const auto st = cache.stats();
+  EXPECT_EQ(st.hits + st.misses, 0);
+  EXPECT_EQ(cache.committed_rows(), 0);
+}
+
+// The optimisation of "Must show" on the multibody model, whose linearisations the cache keeps:
+// the first run computes and stores them, a rerun with the same spec and seed is answered from
+// the cache, evaluation for evaluation, with the same result.
+TEST(StudyOptimisation, OnTheMultibodyModelARerunComesFromTheCache) {
+  TempDir dir;
+  store::ResultCache cache(dir.file("cache.db"));
+  const json doc = on_multibody(must_show_optimisation(300));
+  const StudyRun first = run(doc, cache);
+  const StudySummary& s = first.summary;
+  const SpeedRange range = first.spec.speed_range;
+  ASSERT_EQ(first.spec.model, Model::multibody);
+
+  // The base and the best as the multibody model computes them (to round-off, the closed form's).
+  ASSERT_TRUE(s.base && s.best);
+  const double base_length = band_length(benchmark(), range, Model::multibody);
+  EXPECT_EQ(*s.base->score.objective, base_length);
+  EXPECT_NEAR(base_length, band_length(benchmark(), range), 1e-9);
+  const Params best = params_of(first.result["best"]["parameters"]);
+  EXPECT_EQ(first.result["best"]["objective"].get<double>(), band_length(best, range, Model::multibody));
+  EXPECT_TRUE(first.result["best"]["feasible"].get<bool>());
+  EXPECT_GT(first.result["best"]["objective"].get<double>(), base_length);
+  EXPECT_EQ(s.evaluations, 300);
+
+  // Every evaluation, and the base design, looked its linearisation up once; all but the
+  // designs met twice were computed (and stored).
+  EXPECT_EQ(s.cache.not_computed, 0);
+  EXPECT_EQ(s.cache.hits + s.cache.misses, s.evaluations + 1);  // + the base design
+  EXPECT_GT(s.cache.misses, 270);
+  EXPECT_EQ(first.result["statistics"]["cache_hits"], s.cache.hits);
+  EXPECT_EQ(first.result["statistics"]["cache_misses"], s.cache.misses);
+
   // The same spec and seed again: every evaluation from the cache, the same result.
   cache.flush();
+  EXPECT_EQ(cache.committed_rows(), s.cache.misses);
   const StudyRun again = run(doc, cache);
   EXPECT_EQ(again.summary.cache.misses, 0);
   EXPECT_EQ(again.summary.cache.hits, again.summary.evaluations + 1);  // + the base design
   EXPECT_EQ(without_statistics(again.result), without_statistics(first.result));
+
+  // And from the file, in a cache opened afresh.
+  store::ResultCache reopened(dir.file("cache.db"));
+  const StudyRun third = run(doc, reopened);
+  EXPECT_EQ(third.summary.cache.misses, 0);
+  EXPECT_EQ(third.summary.cache.hits, third.summary.evaluations + 1);
+  EXPECT_EQ(without_statistics(third.result), without_statistics(first.result));
 }
 
 TEST(StudyOptimisation, SameSeedSameHistoryEvenInParallel) {
@@ -583,7 +872,11 @@ TEST(StudySweep, TrailByTiltMapMatchesCore) {
     }
   EXPECT_EQ(unrealisable, 50u);
   EXPECT_EQ(r.summary.cache.not_computed, 50);
-  EXPECT_EQ(r.summary.cache.misses, 2450);
+  // The closed form is never looked up (core/pipeline.h): no hits, no misses, nothing stored.
+  EXPECT_EQ(r.summary.cache.hits, 0);
+  EXPECT_EQ(r.summary.cache.misses, 0);
+  cache.flush();
+  EXPECT_EQ(cache.committed_rows(), 0);
 
   // Spot checks against core's band, computed directly.
   for (const auto& [i, j] : std::vector<std::pair<std::size_t, std::size_t>>{
@@ -608,6 +901,53 @@ TEST(StudySweep, TrailByTiltMapMatchesCore) {
   EXPECT_EQ(r.result["best"]["stable_range"].get<double>(), longest);
 }
 
+// The same map on the multibody model: each of the 2450 realisable designs' linearisations
+// computed and stored once (the 50 unrealisable ones never computed nor looked up), the points
+// those of the multibody pipeline, and the map again answered from the cache.
+TEST(StudySweep, TrailByTiltOnTheMultibodyModelIsCached) {
+  TempDir dir;
+  store::ResultCache cache(dir.file("c.db"));
+  const json doc = on_multibody(trail_by_tilt_sweep());
+  const StudyRun r = run(doc, cache);
+  const auto& axes = r.spec.sweep.axes;
+  ASSERT_EQ(r.result["points"].size(), 2500u);
+  EXPECT_EQ(r.result["stop"]["reason"], "completed");
+  std::size_t unrealisable = 0;
+  for (std::size_t i = 0; i < 50; ++i)
+    for (std::size_t j = 0; j < 50; ++j) {
+      const json& pt = r.result["points"][i * 50 + j];
+      const bool realisable = axes[1].values[j] < std::numbers::pi / 2;
+      ASSERT_EQ(pt["realisable"].get<bool>(), realisable) << pt.dump();
+      unrealisable += !realisable;
+    }
+  EXPECT_EQ(unrealisable, 50u);
+  EXPECT_EQ(r.summary.cache.not_computed, 50);
+  EXPECT_EQ(r.summary.cache.misses, 2450);
+  EXPECT_EQ(r.summary.cache.hits, 0);
+  EXPECT_EQ(r.result["statistics"]["cache_misses"], 2450);
+
+  for (const auto& [i, j] : std::vector<std::pair<std::size_t, std::size_t>>{{0, 0}, {49, 48}, {25, 15}, {7, 44}}) {
+    Params p = benchmark();
+    p.c = axes[0].values[i];
+    p.lam = axes[1].values[j];
+    const Band band = stability_band(computed_matrices(p, Model::multibody));
+    const json& pt = r.result["points"][i * 50 + j];
+    json intervals = json::array();
+    for (const auto& iv : band.stable_intervals) intervals.push_back({iv.lo, iv.hi ? json(*iv.hi) : json(nullptr)});
+    EXPECT_EQ(pt["stable_intervals"], intervals) << "c = " << p.c << ", lam = " << p.lam;
+    EXPECT_EQ(pt["weave_speed"], band.weave_speed ? json(*band.weave_speed) : json(nullptr));
+    EXPECT_EQ(pt["capsize_speed"], band.capsize_speed ? json(*band.capsize_speed) : json(nullptr));
+  }
+
+  cache.flush();
+  EXPECT_EQ(cache.committed_rows(), 2450);
+  const StudyRun again = run(doc, cache);
+  EXPECT_EQ(again.summary.cache.hits, 2450);
+  EXPECT_EQ(again.summary.cache.misses, 0);
+  EXPECT_EQ(again.summary.cache.not_computed, 50);
+  EXPECT_EQ(without_statistics(again.result), without_statistics(r.result));
+}
+
 // ---- Stored jobs ----
 
 TEST(StudyJobs, TransitionsAndResumeFromTheStore) {
@@ -615,7 +955,9 @@ TEST(StudyJobs, TransitionsAndResumeFromTheStore) {
   const std::string db = dir.file("s.db");
   store::ResultCache cache(db);
   store::StudiesStore studies(db);
-  const StudySpec spec = parse_study_spec(must_show_optimisation(300));
+  // On the multibody model, whose linearisations the cache keeps (core/pipeline.h).
+  const json doc = on_multibody(must_show_optimisation(300));
+  const StudySpec spec = parse_study_spec(doc);
   const std::int64_t id = studies.create("optimise", spec.name, spec_to_json(spec).dump(), 300);
   EXPECT_EQ(studies.get(id)->status, "queued");
 
@@ -632,6 +974,8 @@ TEST(StudyJobs, TransitionsAndResumeFromTheStore) {
   EXPECT_EQ(row->done, 120);
   EXPECT_TRUE(row->best);
   EXPECT_FALSE(row->has_result);
+  const std::int64_t first_misses = cache.stats().misses;  // the distinct designs of its 121 lookups
+  EXPECT_EQ(cache.stats().hits + first_misses, 121);       // + the base design
 
   // ... and the next attempt replays the 120 from the cache and ends as an uninterrupted run.
   o.interrupted = {};
@@ -640,10 +984,16 @@ TEST(StudyJobs, TransitionsAndResumeFromTheStore) {
   EXPECT_EQ(row->status, "succeeded");
   EXPECT_EQ(row->attempts, 2);
   const json result = json::parse(*studies.result(id));
-  EXPECT_GE(result["statistics"]["cache_hits"].get<int>(), 120);
+  EXPECT_GE(result["statistics"]["cache_hits"].get<int>(), 121);  // the base and the 120 at least
+  EXPECT_EQ(result["statistics"]["cache_hits"].get<int>() + result["statistics"]["cache_misses"].get<int>(), 301);
   TempDir other;
   store::ResultCache fresh(other.file("f.db"));
-  EXPECT_EQ(without_statistics(result), without_statistics(run(must_show_optimisation(300), fresh).result));
+  const StudyRun uninterrupted = run(doc, fresh);
+  EXPECT_EQ(without_statistics(result), without_statistics(uninterrupted.result));
+  // It computed exactly the designs the first attempt had not: the uninterrupted run's less the
+  // first attempt's.
+  EXPECT_EQ(result["statistics"]["cache_misses"].get<std::int64_t>(),
+            uninterrupted.summary.cache.misses - first_misses);
 
   // Ended studies stay ended.
   EXPECT_EQ(run_stored_study(id, o).outcome, JobOutcome::not_queued);
@@ -743,7 +1093,8 @@ class StudyApi : public ::testing::Test {
 
 TEST_F(StudyApi, RunsAStudyAndAnswersARepeatFromTheCache) {
   start({.workers = 1, .max_queued = 4});
-  const json doc = must_show_optimisation(300);
+  // On the multibody model, whose linearisations the cache keeps (core/pipeline.h).
+  const json doc = on_multibody(must_show_optimisation(300));
   auto r = post(doc);
   ASSERT_TRUE(r);
   ASSERT_EQ(r->status, 202) << r->body;
@@ -783,6 +1134,17 @@ TEST_F(StudyApi, RunsAStudyAndAnswersARepeatFromTheCache) {
   EXPECT_EQ(studies[0]["id"], id2);
   EXPECT_EQ(studies[1]["id"], id);
   EXPECT_FALSE(studies[0].contains("spec"));
+
+  // The same optimisation on the closed form: never looked up in the cache, however often run.
+  for (int k = 0; k < 2; ++k) {
+    auto closed = post(must_show_optimisation(300));
+    ASSERT_TRUE(closed && closed->status == 202);
+    const std::int64_t cid = json::parse(closed->body)["id"];
+    EXPECT_EQ(wait_until_ended(cid)["cache_hits"], 0);
+    const json cres = json::parse(client->Get(("/api/v1/studies/" + std::to_string(cid) + "/result").c_str())->body);
+    EXPECT_EQ(cres["statistics"]["cache_hits"], 0);
+    EXPECT_EQ(cres["statistics"]["cache_misses"], 0);
+  }
 }
 
 TEST_F(StudyApi, ErrorsAreProblemDocuments) {
@@ -923,7 +1285,8 @@ std::string run_cli(const std::string& args, int* status = nullptr, bool quiet =
 TEST(StudyCli, RunListShow) {
   TempDir dir;
   const std::string spec = dir.file("spec.json");
-  std::ofstream(spec) << must_show_optimisation(200).dump(2);
+  // On the multibody model, whose linearisations the cache keeps (core/pipeline.h).
+  std::ofstream(spec) << on_multibody(must_show_optimisation(200)).dump(2);
   const std::string db = dir.file("cli.db");
   int rc = -1;
   const std::string out = run_cli("study run " + spec + " --db " + db, &rc);
@@ -938,6 +1301,7 @@ TEST(StudyCli, RunListShow) {
   EXPECT_EQ(rc, 0);
   const json result = json::parse(js);
   EXPECT_EQ(result["statistics"]["cache_misses"], 0);
+  EXPECT_EQ(result["statistics"]["cache_hits"], 201);  // every evaluation and the base design
 
   const std::string list = run_cli("study list --db " + db, &rc);
   EXPECT_EQ(rc, 0);
@@ -958,17 +1322,22 @@ TEST(StudyCli, RunListShow) {
 
 // ---- Must show: kill -9 of a real server in mid-study, restart, same result ----
 
+// The linearisations committed to the result cache (the part of a multibody evaluation it keeps).
 std::int64_t committed_evaluations(const std::string& db) {
   store::Database d(db);
-  auto st = d.prepare("SELECT count(*) FROM results WHERE kind = 'study-evaluation'");
+  auto st =
+      d.prepare("SELECT count(*) FROM results WHERE instr(canonical, char(10) || 'kind linearisation' || char(10))");
   return st.step() ? st.integer(0) : 0;
 }
 
 TEST(StudyServeProcess, KillMinus9InMidStudyThenRestartGivesTheUninterruptedResult) {
   TempDir dir;
   const std::string db = dir.file("studies.db");
-  // Big enough to be caught running: the largest budget, every evaluation made.
-  json doc = must_show_optimisation(kMaxEvaluations, 5);
+  // On the multibody model, whose linearisations the cache keeps (core/pipeline.h), so that the
+  // resumed run has something to replay. Big enough to be caught running (~30 us an
+  // evaluation), every evaluation made.
+  constexpr int kEvaluations = 10'000;
+  json doc = on_multibody(must_show_optimisation(kEvaluations, 5));
   doc["optimise"]["xtol_rel"] = 0;
 
   test::ServeProcess first(db, dir.file("serve1.log"));
@@ -1029,7 +1398,7 @@ TEST(StudyServeProcess, KillMinus9InMidStudyThenRestartGivesTheUninterruptedResu
   TempDir other;
   store::ResultCache fresh(other.file("fresh.db"));
   const StudyRun uninterrupted = run(doc, fresh);
-  EXPECT_EQ(result["evaluations"], kMaxEvaluations);
+  EXPECT_EQ(result["evaluations"], kEvaluations);
   EXPECT_EQ(without_statistics(result), without_statistics(uninterrupted.result));
 }
 
