@@ -292,8 +292,8 @@ std::optional<double> read_number(const json& v, const std::string& path, FieldE
     return std::nullopt;
   }
   const double x = v.get<double>();
-  if (!std::isfinite(x)) {
-    errors.add(path, json_text(v), "must be a finite number");
+  if (!std::isfinite(x)) {  // only from C++ callers: the JSON text parser refuses NaN and Infinity
+    errors.add(path, format_number(x), "must be a finite number");
     return std::nullopt;
   }
   return x;
@@ -382,6 +382,13 @@ std::optional<Bicycle> read_bicycle(const json& j, const std::string& path, Fiel
   apply_rules(b, path, where, errors);
   if (errors.size() != before) return std::nullopt;
   return b;
+}
+
+Bicycle parse_bicycle(const json& j, const std::string& path) {
+  FieldErrors errors;
+  auto b = read_bicycle(j, path, errors);
+  errors.throw_if_any();
+  return std::move(*b);
 }
 
 std::optional<Model> read_model_name(const std::string& name, const std::string& path, FieldErrors& errors) {

@@ -79,6 +79,9 @@ std::optional<std::string> read_string(const nlohmann::json& v, const std::strin
 // ---- The design ----
 
 std::optional<Bicycle> read_bicycle(const nlohmann::json& j, const std::string& path, FieldErrors& errors);
+// read_bicycle, throwing one ValidationError with every broken rule (for callers that take
+// exceptions: tests, the Python module).
+Bicycle parse_bicycle(const nlohmann::json& j, const std::string& path = "");
 // A preset by name: nullopt (and an error on `path`) when there is none.
 std::optional<Bicycle> read_preset_name(const std::string& name, const std::string& path, FieldErrors& errors);
 // "closed-form" or "multibody".

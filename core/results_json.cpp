@@ -163,6 +163,7 @@ std::string result_text(const Band& b, const Sensitivities* s, const ResultTags*
   JsonWriter w(out);
   w.begin_object();
   optional(w, "capsize_speed", b.capsize_speed);
+  tag_convention(w, tags);
   w.key("crossings").begin_array();
   for (const auto& c : b.crossings) {
     w.begin_object();
@@ -173,7 +174,6 @@ std::string result_text(const Band& b, const Sensitivities* s, const ResultTags*
     w.end_object();
   }
   w.end_array();
-  tag_convention(w, tags);
   w.key("description").string(describe(b));
   tag_model(w, tags);
   tag_parametrisation(w, tags);

@@ -8,9 +8,10 @@ DurableWriter::DurableWriter(const std::string& path, std::string generation, st
     : generation_(std::move(generation)),
       max_rows_(max_rows),
       db_(path),  // opens and migrates
-      insert_(db_.prepare("INSERT INTO results(key, engine, canonical, result, created) VALUES (?, ?, ?, ?, ?) "
-                          "ON CONFLICT(key) DO UPDATE SET engine = excluded.engine, canonical = excluded.canonical, "
-                          "result = excluded.result, created = excluded.created")),
+      insert_(db_.prepare(
+          "INSERT INTO results(key, engine, bytes, canonical, result, created) VALUES (?, ?, ?, ?, ?, ?) "
+          "ON CONFLICT(key) DO UPDATE SET engine = excluded.engine, bytes = excluded.bytes, "
+          "canonical = excluded.canonical, result = excluded.result, created = excluded.created")),
       batch_time_(db_.prepare("SELECT strftime('%Y-%m-%dT%H:%M:%fZ', 'now')")),
       // Row ids grow with every insert (an update keeps its row's), so the newest rows are the
       // highest ids: one range delete on the primary key, usually of nothing.
@@ -81,7 +82,7 @@ void DurableWriter::write_loop() {
       batch_time_.reset();
       for (const auto& r : batch) {
         insert_.bind(1, static_cast<std::int64_t>(r->key.hash)).bind(2, generation_);
-        insert_.bind(3, key_text(r->key.bytes)).bind(4, r->value).bind(5, created).step();
+        insert_.bind_blob(3, r->key.bytes).bind(4, key_text(r->key.bytes)).bind(5, r->value).bind(6, created).step();
         insert_.reset();
       }
       trim_.bind(1, max_rows_).step();

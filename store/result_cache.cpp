@@ -1,12 +1,12 @@
 #include "store/result_cache.h"
 
-#include "core/design_key.h"
+#include "core/design_key.h"  // engine_version()
 
 namespace bikestab::store {
 
 struct ResultCache::Reader {
   explicit Reader(const std::string& path)
-      : db(path), select(db.prepare("SELECT canonical, result FROM results WHERE key = ?")) {}
+      : db(path), select(db.prepare("SELECT bytes, result FROM results WHERE key = ?")) {}
   Database db;
   Statement select;
 };
@@ -46,7 +46,7 @@ std::optional<std::string> ResultCache::read(const StoreKey& key) {
   std::optional<std::string> out;
   try {
     reader->select.bind(1, static_cast<std::int64_t>(key.hash));
-    if (reader->select.step() && reader->select.text(0) == key_text(key.bytes)) out = reader->select.text(1);
+    if (reader->select.step() && reader->select.blob(0) == key.bytes) out = reader->select.text(1);
     reader->select.reset();
   } catch (...) {
     reader->select.reset();

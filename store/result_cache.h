@@ -1,8 +1,8 @@
 // The result cache: values under canonical keys (core/design_key.h) in the SQLite database,
 // the ResultStore of the analysis pipeline (core/pipeline.h decides what is worth caching).
-// It knows nothing of bicycles: a key is bytes and a 64-bit hash; the database keeps the key's
-// readable text (key_text) beside the value and compares it on lookup, so a hash collision is
-// a miss, never a wrong answer.
+// It knows nothing of bicycles: a key is bytes and a 64-bit hash; the database keeps the bytes
+// beside the value and compares them on every lookup, so a hash collision is a miss, never a
+// wrong answer (and the key's readable text, key_text, for people).
 //
 // Its parts, one job each:
 //   MemoryTier     (store/memory_tier.h)     recently used results, up to kMemoryBytes

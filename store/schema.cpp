@@ -45,13 +45,15 @@ constexpr Migration kMigrations[] = {
     {4, kStudiesOwnerMigrationSql},
     {5, R"sql(
       -- The store keeps keys and values and knows nothing of bicycles (store/result_cache.h): the
-      -- kind and the model are part of the key's text. A cache: the rows of version 4 are dropped.
+      -- kind and the model are part of the key. Keys are compared as bytes (any bytes: the store
+      -- does not read them). A cache: the rows of version 4 are dropped.
       DROP TABLE results;
       CREATE TABLE results (
         id        INTEGER PRIMARY KEY,
         key       INTEGER NOT NULL UNIQUE, -- key_hash() of the canonical key, as a signed integer
         engine    TEXT NOT NULL,           -- engine_version() of the build that computed it
-        canonical TEXT NOT NULL,           -- key_text() of the canonical key
+        bytes     BLOB NOT NULL,           -- the canonical key, compared on every lookup
+        canonical TEXT NOT NULL,           -- key_text() of the key, for people
         result    TEXT NOT NULL,           -- the value, exactly as stored
         created   TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
       );

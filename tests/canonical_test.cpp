@@ -25,8 +25,8 @@ TEST(Canonical, BenchmarkMatricesMatchFortyDigitValues) {
 
 TEST(Canonical, MassAndGravityStiffnessAreSymmetricAndMassIsPositiveDefinite) {
   for (const auto& p : presets()) {
-    if (p.parametrisation != "benchmark") continue;
-    const Canonical m = canonical_matrices(p.params);
+    if (!p.bicycle.benchmark()) continue;
+    const Canonical m = canonical_matrices(*p.bicycle.benchmark());
     EXPECT_EQ(m.M(0, 1), m.M(1, 0)) << p.name;
     EXPECT_EQ(m.K0(0, 1), m.K0(1, 0)) << p.name;
     EXPECT_GT(m.M(0, 0), 0) << p.name;

@@ -20,7 +20,7 @@ using test::kTwoAlgorithms;
 std::vector<const Preset*> benchmark_presets() {
   std::vector<const Preset*> out;
   for (const auto& p : presets())
-    if (p.parametrisation == "benchmark") out.push_back(&p);
+    if (p.bicycle.benchmark()) out.push_back(&p);
   return out;
 }
 
@@ -95,7 +95,7 @@ double max_relative_mismatch(const EigenResult& r, std::vector<std::complex<doub
 
 TEST(Eigen, QuarticSolverAgreesWithGeneralEigensolverOnEveryPreset) {
   for (const Preset* p : benchmark_presets()) {
-    const Canonical m = canonical_matrices(p->params);
+    const Canonical m = canonical_matrices(*p->bicycle.benchmark());
     const Band band = stability_band(m);
     for (double v = 0; v <= 20.0; v += 0.05) {
       // Two real roots that are about to meet are ill-conditioned for any solver (their
@@ -112,7 +112,7 @@ TEST(Eigen, QuarticSolverAgreesWithGeneralEigensolverOnEveryPreset) {
 
 TEST(Eigen, EigenvectorsSpanTheNullSpace) {
   for (const Preset* p : benchmark_presets()) {
-    const Canonical m = canonical_matrices(p->params);
+    const Canonical m = canonical_matrices(*p->bicycle.benchmark());
     for (double v : {0.0, 1.0, 3.3, 5.0, 8.0}) {
       for (const auto& e : eigen_at(m, v).modes) {
         const Eigen::Matrix2cd P =
@@ -128,7 +128,7 @@ TEST(Eigen, EigenvectorsSpanTheNullSpace) {
 
 TEST(Eigen, LabelsDoNotDependOnTheOrderOfTheRoots) {
   for (const Preset* p : benchmark_presets()) {
-    const Canonical m = canonical_matrices(p->params);
+    const Canonical m = canonical_matrices(*p->bicycle.benchmark());
     const ModeStructure st = mode_structure(m);
     for (double v : {0.0, 0.3, 1.0, 4.0, 7.0}) {
       const EigenResult r = eigen_at(m, v, &st);
@@ -154,7 +154,7 @@ TEST(Eigen, LabelsDoNotDependOnTheOrderOfTheRoots) {
 // which the sweep tests check.
 TEST(Eigen, LabelsFollowTheRuleInTheAnchorOnEveryPreset) {
   for (const Preset* p : benchmark_presets()) {
-    const Canonical m = canonical_matrices(p->params);
+    const Canonical m = canonical_matrices(*p->bicycle.benchmark());
     const ModeStructure st = mode_structure(m);
     const ModeStructure::Segment* anchor = nullptr;
     for (const auto& seg : st.segments)
@@ -186,7 +186,7 @@ TEST(Eigen, LabelsFollowTheRuleInTheAnchorOnEveryPreset) {
 // where it grows like 1/sqrt(v - v_d); the test bounds the jump by 50 h + 3 sqrt(h).
 TEST(Sweep, ModeCurvesAreContinuousThroughTheBirthOfTheWeavePair) {
   for (const Preset* p : benchmark_presets()) {
-    const Canonical m = canonical_matrices(p->params);
+    const Canonical m = canonical_matrices(*p->bicycle.benchmark());
     const double h = 1e-3;
     const Sweep s = sweep(m, speed_range(0, 12, h));
     for (const auto& c : s.curves) {

@@ -10,7 +10,8 @@
 #include <numbers>
 #include <random>
 
-#include "core/engine.h"
+#include "core/input.h"
+#include "core/pipeline.h"
 #include "core/multibody/convert.h"
 #include "core/multibody/equilibrium.h"
 #include "core/multibody/linearise.h"
@@ -67,7 +68,31 @@ std::array<const Mat2<double>*, 4> matrices(const Canonical& c) {
 }
 
 SevillaParams thesis() {
-  return sevilla_from_values(find_preset("sevilla-thesis")->values);
+  return std::get<SevillaParams>(find_preset("sevilla-thesis")->bicycle.params);
+}
+
+std::map<std::string, double> thesis_values() {
+  std::map<std::string, double> out;
+  const SevillaParams s = thesis();
+  for (std::size_t i = 0; i < SevillaParams::kCount; ++i) out[std::string(kSevillaNames[i])] = s[i];
+  return out;
+}
+
+// Sevilla numbers by name through the input boundary (core/input.h), each error's field named
+// by the parameter alone (the boundary names it "parameters.<name>").
+SevillaParams sevilla_from_values(const std::map<std::string, double>& values) {
+  FieldErrors errors;
+  const auto b = read_bicycle({{"parametrisation", "sevilla"}, {"parameters", values}}, "", errors);
+  if (errors.empty()) return std::get<SevillaParams>(b->params);
+  try {
+    errors.throw_if_any();
+  } catch (const ValidationError& e) {
+    auto list = e.errors();
+    for (auto& err : list)
+      if (err.field.rfind("parameters.", 0) == 0) err.field.erase(0, std::string("parameters.").size());
+    throw ValidationError(std::move(list));
+  }
+  return {};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -136,7 +161,7 @@ TEST(Multibody, RepeatedCallsAreIdentical) {
 TEST(Multibody, ThousandRandomDesignsAgreeWithClosedForm) {
   std::vector<Params> measured;
   for (const auto& p : presets())
-    if (p.parametrisation == "benchmark" && p.name != "benchmark") measured.push_back(p.params);
+    if (p.bicycle.benchmark() && p.name != "benchmark") measured.push_back(*p.bicycle.benchmark());
   ASSERT_GE(measured.size(), 10u);
   std::mt19937_64 rng(20070927);
   std::uniform_real_distribution<double> rel(-0.25, 0.25), tilt(-0.15, 0.15);
@@ -252,28 +277,25 @@ TEST(Sevilla, MultibodyOnSevillaEqualsClosedFormOnConverted) {
 
 // Through the engine: every route gives the benchmark convention, and the defaults.
 TEST(Sevilla, EngineRoutesAndDefaults) {
-  Bike bike;
-  bike.name = "sevilla-thesis";
-  bike.parametrisation = "sevilla";
-  bike.values = find_preset("sevilla-thesis")->values;
-  EXPECT_EQ(default_model(bike), Model::multibody);
-  const Canonical mb = bikestab::linearise(bike, Model::multibody);
-  const Canonical cf = bikestab::linearise(bike, Model::closed_form);
+  const Bicycle bike = find_preset("sevilla-thesis")->bicycle;
+  EXPECT_EQ(default_model(bike.parametrisation()), Model::multibody);
+  Workspace ws;
+  const Canonical mb = bikestab::linearise(Design{bike, Model::multibody}, ws);
+  const Canonical cf = bikestab::linearise(Design{bike, Model::closed_form}, ws);
   for (int k = 0; k < 4; ++k) {
     EXPECT_EQ(*matrices(mb)[k], *matrices(linearise(model_from_sevilla(thesis())))[k]);
     EXPECT_LE(relative_difference(*matrices(mb)[k], *matrices(cf)[k]), kTwoAlgorithms);
   }
-  Bike bench;
-  bench.params = test::preset("benchmark");
-  EXPECT_EQ(default_model(bench), Model::closed_form);
-  const Canonical b = bikestab::linearise(bench, Model::multibody);
-  EXPECT_NEAR(b.K2(0, 1), canonical_matrices(bench.params).K2(0, 1), kSameModel);
+  Params bench = test::preset("benchmark");
+  EXPECT_EQ(default_model(Parametrisation::benchmark), Model::closed_form);
+  const Canonical b = bikestab::linearise(Design{{"", bench}, Model::multibody}, ws);
+  EXPECT_NEAR(b.K2(0, 1), canonical_matrices(bench).K2(0, 1), kSameModel);
   // A skate has no rolling wheel for the multibody model.
-  bench.params.rR = 0;
-  bench.params.mR = bench.params.IRxx = bench.params.IRyy = 0;
-  ASSERT_TRUE(check(bench.params).empty());
+  bench.rR = 0;
+  bench.mR = bench.IRxx = bench.IRyy = 0;
+  ASSERT_TRUE(check(bench).empty());
   try {
-    bikestab::linearise(bench, Model::multibody);
+    bikestab::linearise(Design{{"", bench}, Model::multibody}, ws);
     ADD_FAILURE() << "no error";
   } catch (const ValidationError& e) {
     ASSERT_EQ(e.errors().size(), 1u);
@@ -288,10 +310,11 @@ TEST(Sevilla, EngineRoutesAndDefaults) {
 // The benchmark mapping and the converter are inverse to each other.
 TEST(Sevilla, BenchmarkToBodiesAndBackIsTheIdentity) {
   for (const auto& preset : presets()) {
-    if (preset.parametrisation != "benchmark") continue;
-    const Params back = benchmark_from_model(model_from_benchmark(preset.params));
+    const Params* p = preset.bicycle.benchmark();
+    if (!p) continue;
+    const Params back = benchmark_from_model(model_from_benchmark(*p));
     for (std::size_t i = 0; i < Params::kCount; ++i)
-      EXPECT_NEAR(back[i], preset.params[i], kRoundOff * std::max(1.0, std::abs(preset.params[i])))
+      EXPECT_NEAR(back[i], (*p)[i], kRoundOff * std::max(1.0, std::abs((*p)[i])))
           << preset.name << " " << kParamNames[i];
   }
 }
@@ -311,7 +334,7 @@ FieldError only_error(const std::map<std::string, double>& values) {
 }
 
 std::map<std::string, double> thesis_with(const std::string& field, double value) {
-  auto v = find_preset("sevilla-thesis")->values;
+  auto v = thesis_values();
   v[field] = value;
   return v;
 }
@@ -327,11 +350,12 @@ TEST(SevillaValidation, ThesisIsValid) {
 }
 
 TEST(SevillaValidation, MissingAndUnknownFields) {
-  auto v = find_preset("sevilla-thesis")->values;
+  auto v = thesis_values();
   v.erase("x3");
   expect_error(only_error(v), "x3", "missing", "required field");
   v = thesis_with("xx3", 1);
-  expect_error(only_error(v), "xx3", "1", "unknown field (expected one of the 25 sevilla parameters)");
+  // The value as JSON shows it (a C++ double 1 is the JSON number 1.0).
+  expect_error(only_error(v), "xx3", "1.0", "unknown field (expected one of the 25 sevilla parameters)");
 }
 
 TEST(SevillaValidation, NumbersAndMasses) {
@@ -376,21 +400,19 @@ TEST(SevillaValidation, Geometry) {
   EXPECT_EQ(low.message.rfind("rear frame mass centre must be above the ground at the equilibrium pitch beta = ", 0),
             0u)
       << low.message;
-  // Through the engine, for a JSON bicycle.
-  Bike bike;
-  bike.parametrisation = "sevilla";
-  bike.values = thesis_with("m3", 0);
+  // A JSON bicycle goes through the input boundary, which names the field where it was given.
+  FieldErrors errors;
+  EXPECT_FALSE(read_bicycle({{"parametrisation", "sevilla"}, {"parameters", thesis_with("m3", 0)}}, "bicycle", errors));
+  ASSERT_EQ(errors.size(), 1u);
   try {
-    bikestab::linearise(bike, Model::multibody);
-    ADD_FAILURE() << "no error";
+    errors.throw_if_any();
   } catch (const ValidationError& e) {
-    ASSERT_EQ(e.errors().size(), 1u);
-    EXPECT_EQ(e.errors()[0].field, "m3");
+    EXPECT_EQ(e.errors()[0].field, "bicycle.parameters.m3");
   }
-  // The JSON form goes through bike_from_json first.
-  const nlohmann::json j = {{"parametrisation", "sevilla"}, {"parameters", sevilla_to_values(thesis())}};
-  const Bike parsed = bike_from_json(j);
-  EXPECT_EQ(bikestab::linearise(parsed, Model::multibody).M, linearise(model_from_sevilla(thesis())).M);
+  const nlohmann::json j = {{"parametrisation", "sevilla"}, {"parameters", params_to_json(BicycleParams(thesis()))}};
+  Workspace ws;
+  EXPECT_EQ(bikestab::linearise(Design{parse_bicycle(j), Model::multibody}, ws).M,
+            linearise(model_from_sevilla(thesis())).M);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -575,7 +597,7 @@ TEST(MultibodyCli, ConvertGivesALoadableBenchmarkBicycle) {
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["parametrisation"], "benchmark");
-  const Params p = parse_parameters(j["parameters"]);
+  const Params p = std::get<Params>(parse_bicycle({{"parameters", j["parameters"]}}).params);
   const Params expected = benchmark_from_sevilla(thesis());
   for (std::size_t i = 0; i < Params::kCount; ++i) EXPECT_EQ(p[i], expected[i]) << kParamNames[i];
 

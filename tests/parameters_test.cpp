@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "core/bike_json.h"
+#include "core/input.h"
 #include "test_support.h"
 
 namespace bikestab {
@@ -26,10 +26,7 @@ void expect_single(const std::vector<FieldError>& errors, const std::string& fie
 }
 
 TEST(Validation, EveryPresetIsRealisable) {
-  for (const auto& p : presets())
-    if (p.parametrisation == "benchmark") {
-      EXPECT_TRUE(check(p.params).empty()) << p.name;
-    }
+  for (const auto& p : presets()) EXPECT_TRUE(check(p.bicycle).empty()) << p.name;  // either parametrisation
 }
 
 TEST(Validation, ScalarRules) {
@@ -95,7 +92,7 @@ TEST(BikeJson, FlatParametersWithLambdaAlias) {
   json j = params_to_json(test::preset("benchmark"));
   j["lambda"] = j["lam"];
   j.erase("lam");
-  const Params p = parse_parameters(j);
+  const Params p = std::get<Params>(parse_bicycle(j).params);  // the flat object of the 26 numbers
   EXPECT_EQ(p.lam, test::preset("benchmark").lam);
 }
 
@@ -105,7 +102,7 @@ TEST(BikeJson, MissingUnknownAndWrongTypeFieldsAreNamed) {
   j["parameters"]["colour"] = 1;
   j["parameters"]["c"] = "0.08";
   try {
-    bike_from_json(j);
+    parse_bicycle(j);
     FAIL() << "no throw";
   } catch (const ValidationError& e) {
     ASSERT_EQ(e.errors().size(), 3u);
@@ -120,36 +117,36 @@ TEST(BikeJson, MissingUnknownAndWrongTypeFieldsAreNamed) {
 }
 
 TEST(BikeJson, PresetWithOverridesIsValidated) {
-  const Bike b = bike_from_json({{"preset", "benchmark"}, {"overrides", {{"c", 0.1}}}});
-  EXPECT_EQ(b.params.c, 0.1);
-  EXPECT_EQ(b.params.w, 1.02);
+  const Bicycle b = parse_bicycle({{"preset", "benchmark"}, {"overrides", {{"c", 0.1}}}});
+  EXPECT_EQ(b.benchmark()->c, 0.1);
+  EXPECT_EQ(b.benchmark()->w, 1.02);
   try {
-    bike_from_json({{"preset", "benchmark"}, {"overrides", {{"w", -2}}}});
+    parse_bicycle({{"preset", "benchmark"}, {"overrides", {{"w", -2}}}});
     FAIL();
   } catch (const ValidationError& e) {
-    EXPECT_EQ(e.errors()[0].field, "w");
+    EXPECT_EQ(e.errors()[0].field, "overrides.w");  // where the user gave it
     EXPECT_EQ(e.errors()[0].message, "must be > 0");
   }
   try {
-    bike_from_json({{"preset", "tandem"}});
+    parse_bicycle({{"preset", "tandem"}});
     FAIL();
   } catch (const ValidationError& e) {
     EXPECT_EQ(e.errors()[0].field, "preset");
     EXPECT_EQ(e.errors()[0].value, "\"tandem\"");
   }
   try {
-    bike_from_json({{"preset", "benchmark"}, {"overrides", {{"wheelbase", 1}}}});
+    parse_bicycle({{"preset", "benchmark"}, {"overrides", {{"wheelbase", 1}}}});
     FAIL();
   } catch (const ValidationError& e) {
     EXPECT_EQ(e.errors()[0].field, "overrides.wheelbase");
-    EXPECT_EQ(e.errors()[0].message, "unknown parameter");
+    EXPECT_EQ(e.errors()[0].message, "unknown benchmark parameter");
   }
 }
 
 TEST(BikeJson, RejectsUnknownTopLevelFieldsAndNonObjects) {
-  EXPECT_THROW(bike_from_json({{"preset", "benchmark"}, {"speed", 3}}), ValidationError);
-  EXPECT_THROW(bike_from_json(json::array()), ValidationError);
-  EXPECT_THROW(bike_from_json({{"name", "x"}}), ValidationError);
+  EXPECT_THROW(parse_bicycle({{"preset", "benchmark"}, {"speed", 3}}), ValidationError);
+  EXPECT_THROW(parse_bicycle(json::array()), ValidationError);
+  EXPECT_THROW(parse_bicycle({{"name", "x"}}), ValidationError);
 }
 
 TEST(Presets, AllMeasuredBicyclesAndTheBenchmarkAreShipped) {
@@ -168,16 +165,16 @@ namespace {
 TEST(BikeJson, SevillaBicyclesAreValidatedWhenParsed) {
   const Preset* p = find_preset("sevilla-thesis");
   ASSERT_NE(p, nullptr);
-  nlohmann::json values = p->values;
+  nlohmann::json values = params_to_json(p->bicycle.params);
   values["m3"] = -85.0;
   try {
-    bike_from_json({{"parametrisation", "sevilla"}, {"parameters", values}});
+    parse_bicycle({{"parametrisation", "sevilla"}, {"parameters", values}});
     FAIL() << "no throw";
   } catch (const ValidationError& e) {
     ASSERT_FALSE(e.errors().empty());
-    EXPECT_EQ(e.errors()[0].field, "m3");
+    EXPECT_EQ(e.errors()[0].field, "parameters.m3");
   }
-  EXPECT_NO_THROW(bike_from_json({{"parametrisation", "sevilla"}, {"parameters", p->values}}));
+  EXPECT_NO_THROW(parse_bicycle({{"parametrisation", "sevilla"}, {"parameters", params_to_json(p->bicycle.params)}}));
 }
 
 }  // namespace

@@ -38,9 +38,12 @@ json ref_gradient(const std::optional<Gradient>& g) {
   for (std::size_t i = 0; i < Params::kCount; ++i) out[std::string(kParamNames[i])] = tidy((*g)[i]);
   return out;
 }
+// Every tagged result names the benchmark convention; the matrices name it with their equation.
 void ref_tag(json& j) {
   j["model"] = "closed-form";
   j["parametrisation"] = "benchmark";
+  if (!j.contains("convention"))
+    j["convention"] = "benchmark: q = [lean phi, steer delta] as in Meijaard et al. 2007 (x forward, z down)";
 }
 const ResultTags kTags{"closed-form", "benchmark"};
 
@@ -95,7 +98,8 @@ json ref_matrices(const Canonical& m) {
           {"K2", ref_matrix(m.K2)},
           {"g", m.g},
           {"convention",
-           "M q'' + v C1 q' + (g K0 + v^2 K2) q = f, q = [lean phi, steer delta] as in Meijaard et al. 2007 "
+           "benchmark: M q'' + v C1 q' + (g K0 + v^2 K2) q = f, q = [lean phi, steer delta] as in Meijaard et al. "
+           "2007 "
            "(x forward, z down)"}};
 }
 
@@ -131,8 +135,8 @@ void expect_sorted_keys(const std::string& text) {
 
 TEST(ResultsJson, EveryPresetAtManySpeedsMatchesTheReferenceTree) {
   for (const auto& p : presets()) {
-    if (p.parametrisation != "benchmark") continue;
-    const Canonical m = canonical_matrices(p.params);
+    if (!p.bicycle.benchmark()) continue;
+    const Canonical m = canonical_matrices(*p.bicycle.benchmark());
     const ModeStructure structure = mode_structure(m);
     for (double v = 0; v <= 12; v += 0.37) {
       const EigenResult r = eigen_at(m, v, &structure);
@@ -141,7 +145,7 @@ TEST(ResultsJson, EveryPresetAtManySpeedsMatchesTheReferenceTree) {
     const Sweep s = sweep(m, speed_range(0, 10, 0.25), &structure);
     expect_same(result_text(s, &kTags), ref_sweep(s), p.name + " sweep");
     const Band band = stability_band(m);
-    const Sensitivities sens = band_sensitivities(p.params, band);
+    const Sensitivities sens = band_sensitivities(*p.bicycle.benchmark(), band);
     expect_same(result_text(band, &sens, &kTags), ref_band(band, sens), p.name + " band");
     expect_same(result_text(m, &kTags), ref_matrices(m), p.name + " matrices");
     expect_sorted_keys(result_text(band, &sens, &kTags));
@@ -156,6 +160,7 @@ TEST(ResultsJson, UntaggedTextHasNoModelKey) {
   const json j = json::parse(result_text(eigen_at(m, 5.0)));
   EXPECT_FALSE(j.contains("model"));
   EXPECT_FALSE(j.contains("parametrisation"));
+  EXPECT_FALSE(j.contains("convention"));
   EXPECT_EQ(to_json(eigen_at(m, 5.0)), j);
 }
 

@@ -4,7 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <random>
 
-#include "core/bike_json.h"
+#include "core/input.h"
 #include "core/stability.h"
 #include "test_support.h"
 
@@ -71,8 +71,8 @@ TEST(Band, BenchmarkCriticalSpeedsMatchFortyDigitValues) {
 // Every band edge of every preset: stable just inside, unstable just outside (by eigenvalues).
 TEST(Band, EveryPresetEdgeIsConfirmedByEigenvaluesEitherSide) {
   for (const auto& p : presets()) {
-    if (p.parametrisation != "benchmark") continue;
-    const Canonical m = canonical_matrices(p.params);
+    if (!p.bicycle.benchmark()) continue;
+    const Canonical m = canonical_matrices(*p.bicycle.benchmark());
     const Band b = stability_band(m);
     EXPECT_FALSE(b.stable_intervals.empty()) << p.name << " has no stable speed";
     for (const auto& iv : b.stable_intervals) {
@@ -89,7 +89,7 @@ TEST(Band, EveryPresetEdgeIsConfirmedByEigenvaluesEitherSide) {
 
 TEST(Band, EveryPresetMatchesAnEigenvalueScan) {
   for (const auto& p : presets())
-    if (p.parametrisation == "benchmark") expect_band_matches_scan(p.params, p.name);
+    if (p.bicycle.benchmark()) expect_band_matches_scan(*p.bicycle.benchmark(), p.name);
 }
 
 TEST(Band, YellowrevHasNoCapsizeSpeedAndAnUnboundedLastInterval) {
@@ -115,10 +115,10 @@ TEST(Band, RandomDesignsMatchAnEigenvalueScan) {
   std::mt19937_64 rng(20261214);
   std::vector<const Preset*> bases;
   for (const auto& p : presets())
-    if (p.parametrisation == "benchmark") bases.push_back(&p);
+    if (p.bicycle.benchmark()) bases.push_back(&p);
   int none = 0, several = 0, tested = 0;
   for (int trial = 0; trial < 4000 && tested < 150; ++trial) {
-    Params p = bases[trial % bases.size()]->params;
+    Params p = *bases[trial % bases.size()]->bicycle.benchmark();
     std::uniform_real_distribution<double> scale(0.6, 1.4);
     for (std::size_t i = 0; i < Params::kCount; ++i)
       if (kParamNames[i] != "g") p[i] *= scale(rng);
@@ -185,7 +185,7 @@ TEST(Band, DesignsWithSeveralStableIntervals) {
   const auto designs = nlohmann::json::parse(in)["designs"];
   ASSERT_EQ(designs.size(), 2u);
   for (const auto& d : designs) {
-    const Params p = parse_parameters(d["parameters"]);
+    const Params p = std::get<Params>(parse_bicycle({{"parameters", d["parameters"]}}).params);
     ASSERT_TRUE(check(p).empty());
     const Canonical m = canonical_matrices(p);
     const Band b = stability_band(m);

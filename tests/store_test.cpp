@@ -357,10 +357,10 @@ TEST(ResultCache, AHashCollisionIsAMissNotAWrongAnswer) {
   const StoreKey k = key_of("band", benchmark());
   store_committed(dir.file("c.db"), k, "{}");
   {
-    // Another text stored under the same hash, as a collision would.
+    // Another key stored under the same hash, as a collision would (the bytes are what is compared).
     Database db(dir.file("c.db"));
-    db.prepare("UPDATE results SET canonical = ? WHERE key = ?")
-        .bind(1, key_text(k.bytes) + "x")
+    db.prepare("UPDATE results SET bytes = ? WHERE key = ?")
+        .bind_blob(1, k.bytes + "x")
         .bind(2, static_cast<std::int64_t>(k.hash))
         .step();
   }

@@ -33,7 +33,7 @@ inline long double digits(const nlohmann::json& s) {
 }
 
 inline const Params& preset(const std::string& name) {
-  return find_preset(name)->params;
+  return std::get<Params>(find_preset(name)->bicycle.params);
 }
 
 // A two-mass skate: the benchmark with wheels of zero radius, mass and inertia (a realisable
