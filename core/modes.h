@@ -5,7 +5,7 @@
 // The eigenvector q = [lean, steer] spans the null space of M s^2 + v C1 s + K; it is scaled so
 // that its larger component is 1 (phase 0).
 //
-// Labelling rule (docs/modes.md), independent of the solver's order. Speeds split into
+// Labelling rule (docs/ENGINE.md, "Mode labels"), independent of the solver's order. Speeds split into
 // segments at the speeds where two roots meet (double roots); inside a segment the number of
 // complex pairs is constant and real roots keep their order. The anchor is the highest segment
 // with exactly one pair: there the pair is `weave`, the more negative real root `castor`, the

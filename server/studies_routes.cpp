@@ -19,6 +19,15 @@ using nlohmann::json;
 constexpr std::chrono::milliseconds kCancelWait{1000};
 constexpr std::int64_t kListLimit = 1000;
 
+// A study's status with the API's links to itself and its result (the studies layer knows no URLs).
+json status_json(const store::StudyRow& row, bool with_spec) {
+  json out = studies::study_status_json(row, with_spec);
+  const std::string self = "/api/v1/studies/" + std::to_string(row.id);
+  out["links"] = {{"self", self}, {"result", row.has_result ? json(self + "/result") : json(nullptr)}};
+  out.erase("has_result");
+  return out;
+}
+
 StudyWorkers& workers(ApiContext& ctx) {
   if (!ctx.studies) throw ProblemError(status_problem(503, "this server runs no study workers"));
   return *ctx.studies;
@@ -49,19 +58,19 @@ ApiReply post_study(const ApiRequest& rq, ApiContext& ctx) {
   StudyWorkers& w = workers(ctx);
   const studies::StudySpec spec = studies::parse_study_spec(parse_json_text(rq.body, limits::kMaxJsonDepth));
   const std::int64_t id = w.submit(spec);
-  ApiReply reply = json_reply(202, studies::study_status_json(row_or_404(w, id), false));
+  ApiReply reply = json_reply(202, status_json(row_or_404(w, id), false));
   reply.headers.emplace_back("Location", "/api/v1/studies/" + std::to_string(id));
   return reply;
 }
 
 ApiReply get_studies(const ApiRequest&, ApiContext& ctx) {
   json list = json::array();
-  for (const auto& row : workers(ctx).store().list(kListLimit)) list.push_back(studies::study_status_json(row, false));
+  for (const auto& row : workers(ctx).store().list(kListLimit)) list.push_back(status_json(row, false));
   return json_reply(200, list);
 }
 
 ApiReply get_study(const ApiRequest& rq, ApiContext& ctx) {
-  return json_reply(200, studies::study_status_json(row_or_404(workers(ctx), study_id(rq)), true));
+  return json_reply(200, status_json(row_or_404(workers(ctx), study_id(rq)), true));
 }
 
 ApiReply get_study_result(const ApiRequest& rq, ApiContext& ctx) {
@@ -91,7 +100,7 @@ ApiReply delete_study(const ApiRequest& rq, ApiContext& ctx) {
                         "study " + std::to_string(id) + " has already " + row->status + "; GET /api/v1/studies/" +
                             std::to_string(id) + "/result has its result",
                         {}});
-  return json_reply(row->status == "cancelled" ? 200 : 202, studies::study_status_json(*row, false));
+  return json_reply(row->status == "cancelled" ? 200 : 202, status_json(*row, false));
 }
 
 constexpr Route kStudyRoutes[] = {

@@ -85,7 +85,6 @@ JobReport run_stored_study(std::int64_t id, const JobOptions& options) {
 }
 
 json study_status_json(const store::StudyRow& row, bool with_spec) {
-  const std::string self = "/api/v1/studies/" + std::to_string(row.id);
   json out = {{"id", row.id},
               {"kind", row.kind},
               {"name", row.name},
@@ -102,7 +101,7 @@ json study_status_json(const store::StudyRow& row, bool with_spec) {
               {"started", optional_text(row.started)},
               {"finished", optional_text(row.finished)},
               {"updated", row.updated},
-              {"links", {{"self", self}, {"result", row.has_result ? json(self + "/result") : json(nullptr)}}}};
+              {"has_result", row.has_result}};
   if (with_spec) out["spec"] = json::parse(row.spec);
   return out;
 }

@@ -45,8 +45,8 @@ struct JobReport {
 // Runs study `id` if it is queued. Database errors while storing the outcome are thrown.
 JobReport run_stored_study(std::int64_t id, const JobOptions& options);
 
-// The status document of a study (GET /api/v1/studies/{id}, `bikestab study show`);
-// `with_spec` adds the stored spec.
+// The status document of a study (`bikestab study show`; the API adds its links in place of
+// "has_result"); `with_spec` adds the stored spec.
 nlohmann::json study_status_json(const store::StudyRow& row, bool with_spec);
 
 }  // namespace bikestab::studies
