@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds Release and the sanitizer build (address + undefined),
-# runs every test with ctest in both, and exits non-zero on any failure.
+# lints with clang-tidy after the Release build (scripts/lint.sh), runs every test with ctest
+# in both, and exits non-zero on any failure (a lint failure too; the tests run regardless).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/deps.sh
@@ -8,6 +9,12 @@ status=0
 for flavour in release sanitize; do
   echo "== $flavour: build"
   scripts/build.sh "$flavour"
+  if [[ $flavour == release ]]; then
+    echo "== release: lint"
+    if ! scripts/lint.sh build/release; then
+      status=1
+    fi
+  fi
   echo "== $flavour: test"
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
   if ! ctest --test-dir "build/$flavour" --output-on-failure -j "${BIKESTAB_JOBS:-$(nproc)}"; then
