@@ -27,6 +27,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(Threads REQUIRED)
+find_package(CLI11 2.1 CONFIG REQUIRED)  # the command line (cli/), header-only
 # Debian's cpp-httplib is a shared library: link it through pkg-config (it carries the
 # CPPHTTPLIB_*_SUPPORT defines the library was built with).
 find_package(PkgConfig REQUIRED)

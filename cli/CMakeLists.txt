@@ -1,4 +1,4 @@
-# One executable; each subcommand file registers itself (cli/command.h).
+# One executable; each subcommand file adds its subcommands to the CLI11 app (cli/command.h).
 add_executable(bikestab
   main.cpp
   command.cpp
@@ -7,6 +7,7 @@ add_executable(bikestab
   convert_command.cpp
   study_commands.cpp
 )
-target_link_libraries(bikestab PRIVATE bikestab::core bikestab::server)
+target_link_libraries(bikestab PRIVATE bikestab::core bikestab::server CLI11::CLI11)
+target_compile_definitions(bikestab PRIVATE BIKESTAB_VERSION="${PROJECT_VERSION}")
 bikestab_warnings(bikestab)
 install(TARGETS bikestab RUNTIME DESTINATION bin)

@@ -1,102 +1,177 @@
 #include "cli/command.h"
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <iostream>
+#include <map>
 
+#include "core/input.h"
+#include "core/limits.h"
 #include "core/presets.h"
 
 namespace bikestab::cli {
 
-std::vector<Command>& registry() {
-  static std::vector<Command> commands;
-  return commands;
+std::vector<Setup>& setups() {
+  static std::vector<Setup> list;
+  return list;
 }
 
-Registrar::Registrar(std::string name, std::string usage, CommandFn fn) {
-  registry().push_back({std::move(name), std::move(usage), fn});
+Registrar::Registrar(Setup setup) {
+  setups().push_back(setup);
 }
 
-Args::Args(int argc, char** argv, const std::set<std::string>& options, const std::set<std::string>& flags) {
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (flags.count(a)) {
-      flags_.insert(a);
-    } else if (options.count(a)) {
-      if (i + 1 >= argc) throw UsageError(a + " needs a value");
-      values_[a] = argv[++i];
-    } else if (a.rfind("--", 0) == 0) {
-      throw UsageError("unknown option '" + a + "'");
-    } else {
-      positional.push_back(a);
-    }
+namespace {
+std::map<const CLI::App*, Action>& actions() {
+  static std::map<const CLI::App*, Action> map;
+  return map;
+}
+}  // namespace
+
+CLI::App* add_command(CLI::App& parent, const std::string& name, const std::string& description, Action action) {
+  CLI::App* cmd = parent.add_subcommand(name, description);
+  actions()[cmd] = std::move(action);
+  return cmd;
+}
+
+const Action* action_of(const CLI::App* cmd) {
+  const auto it = actions().find(cmd);
+  return it == actions().end() ? nullptr : &it->second;
+}
+
+void add_design_flags(CLI::App& cmd, DesignFlags& f, bool with_model) {
+  cmd.footer("BIKE is a preset name (`bikestab presets`) or a JSON file (at most " +
+             std::to_string(limits::kMaxInputBytes / 1024) +
+             " KiB): the 26 benchmark parameters, flat or\n"
+             "as {\"parameters\": {...}}; {\"parametrisation\": \"sevilla\", \"parameters\": {...}} (25 numbers); or\n"
+             "{\"preset\": \"benchmark\", \"overrides\": {...}}.");
+  cmd.add_option("--bike", f.bike, "a preset name (`bikestab presets`) or a bicycle JSON file")
+      ->required()
+      ->type_name("BIKE");
+  if (with_model)
+    f.model_option = cmd.add_option("--model", f.model,
+                                    "closed-form or multibody (default: closed-form for benchmark bicycles, "
+                                    "multibody for sevilla ones)")
+                         ->type_name("M");
+}
+
+void add_output_flags(CLI::App& cmd, OutputFlags& f, bool with_csv) {
+  CLI::Option* json = cmd.add_flag("--json", f.json, "print JSON (compact, as the HTTP API answers)");
+  if (with_csv) cmd.add_flag("--csv", f.csv, "print the table as CSV")->excludes(json);
+}
+
+void add_db_flag(CLI::App& cmd, std::string& db) {
+  cmd.add_option("--db", db, "the SQLite database of results and studies (serve and study share it)")
+      ->type_name("FILE")
+      ->capture_default_str();
+}
+
+std::optional<std::string> read_input_file(const std::string& path, FieldErrors& errors) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in || std::filesystem::is_directory(path)) {
+    errors.add(path, "", "cannot read the file");
+    return std::nullopt;
   }
+  // Read at most one byte beyond the limit: also bounded for a pipe or /dev/stdin.
+  std::string text(limits::kMaxInputBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > limits::kMaxInputBytes) {
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(path, ec);
+    errors.add(path,
+               ec ? "more than " + std::to_string(limits::kMaxInputBytes) + " bytes" : std::to_string(size) + " bytes",
+               "an input file is at most " + std::to_string(limits::kMaxInputBytes) + " bytes");
+    return std::nullopt;
+  }
+  return text;
 }
 
-std::string Args::get(const std::string& o) const {
-  auto it = values_.find(o);
-  if (it == values_.end()) throw UsageError(o + " is required");
-  return it->second;
-}
-
-double Args::number(const std::string& o) const {
-  const std::string s = get(o);
-  std::size_t used = 0;
-  double x = 0;
+std::optional<nlohmann::json> read_json_file(const std::string& path, FieldErrors& errors) {
+  const auto text = read_input_file(path, errors);
+  if (!text) return std::nullopt;
   try {
-    x = std::stod(s, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (s.empty() || used != s.size()) throw UsageError(o + " must be a number, got '" + s + "'");
-  return x;
-}
-
-Bike resolve_bike(const std::string& spec) {
-  if (const Preset* p = find_preset(spec)) {
-    Bike b;
-    b.name = p->name;
-    b.parametrisation = p->parametrisation;
-    b.params = p->params;
-    b.values = p->values;
-    return b;
-  }
-  std::ifstream in(spec);
-  if (!in) throw UsageError("'" + spec + "' is neither a preset (see `bikestab presets`) nor a readable file");
-  std::stringstream text;
-  text << in.rdbuf();
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text.str());
-  } catch (const nlohmann::json::parse_error& e) {
-    throw UsageError(spec + ": not valid JSON: " + e.what());
-  }
-  try {
-    if (j.is_object() && (j.contains("parameters") || j.contains("preset"))) {
-      Bike b = bike_from_json(j);
-      if (b.name.empty()) b.name = spec;
-      return b;
-    }
-    Bike b;
-    b.name = spec;
-    b.params = parse_parameters(j);
-    validate(b.params);
-    return b;
+    return parse_json_text(*text);
+  } catch (const MalformedInput& e) {
+    errors.add(path, "", e.what());
   } catch (const ValidationError& e) {
-    auto errors = e.errors();
-    for (auto& err : errors) err.field = spec + ": " + err.field;
-    throw ValidationError(std::move(errors));
+    // A number that overflows, NaN: on the field where it stood ("body" for the whole file).
+    for (const FieldError& err : e.errors())
+      errors.add(err.field == "body" ? path : path + ": " + err.field, err.value, err.message);
+  }
+  return std::nullopt;
+}
+
+void add_prefixed(FieldErrors& into, FieldErrors&& from, const std::string& prefix) {
+  try {
+    from.throw_if_any();
+  } catch (const ValidationError& e) {
+    into.add(e, prefix);
   }
 }
 
-Model model_of(const Args& a, const Bike& bike) {
-  return a.has("--model") ? parse_model(a.get("--model"), "--model") : default_model(bike);
+std::optional<Bicycle> read_bike_flag(const std::string& value, FieldErrors& errors) {
+  // A preset first (as ever), then a file.
+  std::error_code ec;
+  if (find_preset(value) || !std::filesystem::exists(value, ec)) {
+    // A file name mistyped is not called an unknown preset.
+    if (!find_preset(value) && (value.find('/') != std::string::npos || value.ends_with(".json"))) {
+      errors.add("--bike", json_text(value), "no such file (nor a preset; `bikestab presets` lists them)");
+      return std::nullopt;
+    }
+    return read_preset_name(value, "--bike", errors);
+  }
+  const auto j = read_json_file(value, errors);
+  if (!j) return std::nullopt;
+  FieldErrors file_errors;
+  auto bike = read_bicycle(*j, "", file_errors);
+  if (!file_errors.empty()) {
+    add_prefixed(errors, std::move(file_errors), value + ": ");
+    return std::nullopt;
+  }
+  if (bike && bike->name.empty()) bike->name = value;
+  return bike;
+}
+
+std::optional<Design> read_design_flags(const DesignFlags& f, FieldErrors& errors) {
+  auto bike = read_bike_flag(f.bike, errors);
+  std::optional<Model> model;
+  bool model_ok = true;
+  if (f.model_option && f.model_option->count() > 0) {
+    model = read_model_name(f.model, "--model", errors);
+    model_ok = model.has_value();
+  }
+  if (!bike || !model_ok) return std::nullopt;
+  return make_design(std::move(*bike), model);
+}
+
+std::optional<double> read_speed_flag(double v, const std::string& flag, FieldErrors& errors) {
+  if (!check_speed(v, flag, errors)) return std::nullopt;
+  return v;
 }
 
 std::string fmt(const char* format, double x) {
   char buf[64];
   std::snprintf(buf, sizeof buf, format, x);
   return buf;
+}
+
+std::string csv_cell(const std::string& s) {
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+void print_json(const std::string& text) {
+  std::cout << text << "\n";
+}
+
+void print_json(const nlohmann::json& j) {
+  print_json(json_text(j));
 }
 
 }  // namespace bikestab::cli

@@ -1,63 +1,103 @@
-// The subcommand registry of the bikestab executable, and what every subcommand shares:
-// option parsing and the resolution of a BIKE argument (a preset name or a JSON file).
-// A subcommand lives in its own file and registers itself:
-//   BIKESTAB_COMMAND(eig, "eigenvalues and modes at one speed", cmd_eig);
+// What the subcommands of the bikestab executable share: the registry through which each file
+// adds its subcommands to the CLI11 app, the flags that mean the same thing in every command
+// (--bike, --model, --json, --csv, --db), and the reading of their values through the input
+// boundary (core/input.h).
+//
+// A file of subcommands registers one setup function:
+//   void add_engine_commands(CLI::App& app) {
+//     auto o = std::make_shared<EigOptions>();
+//     CLI::App* cmd = add_command(app, "eig", "eigenvalues and modes at one speed", [o] { return eig(*o); });
+//     add_design_flags(*cmd, o->design);
+//     ...
+//   }
+//   BIKESTAB_COMMANDS(add_engine_commands);
 #pragma once
 
-#include <map>
-#include <set>
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include "core/bike_json.h"
-#include "core/engine.h"
+#include "core/design.h"
+#include "core/parameters.h"
 
 namespace bikestab::cli {
 
-// A mistake in the command line itself; main prints it with a pointer to --help (exit 2).
+// A mistake in the command line that CLI11 cannot see (a study ID that names no study, a file
+// that cannot be opened); main prints it with a pointer to --help (exit 2).
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-using CommandFn = int (*)(int argc, char** argv);  // argv[1] is the subcommand name
+// ---- The registry ----
 
-struct Command {
-  std::string name;
-  std::string usage;  // one or more lines after "bikestab "
-  CommandFn run;
-};
-
-std::vector<Command>& registry();
+using Setup = void (*)(CLI::App& app);
+std::vector<Setup>& setups();
 struct Registrar {
-  Registrar(std::string name, std::string usage, CommandFn fn);
+  explicit Registrar(Setup setup);
 };
-#define BIKESTAB_COMMAND(name, usage, fn) \
-  static const ::bikestab::cli::Registrar bikestab_registrar_##name(#name, usage, fn)
+#define BIKESTAB_COMMANDS(fn) static const ::bikestab::cli::Registrar bikestab_commands_##fn(fn)
 
-// --key value options and --flag switches after the subcommand.
-class Args {
- public:
-  Args(int argc, char** argv, const std::set<std::string>& options, const std::set<std::string>& flags);
-  bool flag(const std::string& f) const { return flags_.count(f) > 0; }
-  bool has(const std::string& o) const { return values_.count(o) > 0; }
-  std::string get(const std::string& o) const;  // UsageError when absent
-  double number(const std::string& o) const;    // UsageError when absent or not a number
-  std::vector<std::string> positional;
+// What a subcommand does once its command line has been parsed; returns the exit code.
+using Action = std::function<int()>;
+// A subcommand of `parent` (the app, or a group such as `study`) that runs `action`.
+CLI::App* add_command(CLI::App& parent, const std::string& name, const std::string& description, Action action);
+// The action of a subcommand; nullptr for one without (a group).
+const Action* action_of(const CLI::App* cmd);
 
- private:
-  std::map<std::string, std::string> values_;
-  std::set<std::string> flags_;
+// ---- The shared flags ----
+
+struct DesignFlags {
+  std::string bike;
+  std::string model;
+  CLI::Option* model_option = nullptr;  // null when the command has no --model
 };
+// --bike BIKE (required) and, when `with_model`, --model M.
+void add_design_flags(CLI::App& cmd, DesignFlags& f, bool with_model = true);
 
-// A preset name, or a JSON file (flat 26 parameters, {"parameters": ...} or {"preset": ...});
-// validation errors are prefixed with the file name.
-Bike resolve_bike(const std::string& spec);
+struct OutputFlags {
+  bool json = false;
+  bool csv = false;
+};
+// --json and, when `with_csv` (the command prints a table), --csv; the two exclude each other.
+void add_output_flags(CLI::App& cmd, OutputFlags& f, bool with_csv);
 
-// --model when given, else the bicycle's default model.
-Model model_of(const Args& a, const Bike& bike);
+// --db FILE, the SQLite database shared with `bikestab serve`.
+void add_db_flag(CLI::App& cmd, std::string& db);
+
+// ---- Reading the values through the boundary ----
+// Each reader adds every broken rule to `errors`, so that a command reports the mistakes of all
+// its flags together (errors.throw_if_any(): exit 3).
+
+// The text of an input file, at most limits::kMaxInputBytes. Errors on the field `path`.
+std::optional<std::string> read_input_file(const std::string& path, FieldErrors& errors);
+// An input file as JSON (core parse_json_text); nullopt when it could not be read. Every error,
+// the parser's too, is on a field prefixed with "<path>: ".
+std::optional<nlohmann::json> read_json_file(const std::string& path, FieldErrors& errors);
+
+// --bike: a preset name, or a bicycle file (any of the JSON forms of core/input.h) whose field
+// errors are prefixed with "<file>: " ("bad.json: overrides.zB"). A file without a "name" is
+// named after its path.
+std::optional<Bicycle> read_bike_flag(const std::string& value, FieldErrors& errors);
+// --bike and --model; the bicycle's default model when --model is absent.
+std::optional<Design> read_design_flags(const DesignFlags& f, FieldErrors& errors);
+// --speed and the like: core check_speed.
+std::optional<double> read_speed_flag(double v, const std::string& flag, FieldErrors& errors);
+
+// The errors of `from`, each field prefixed, added to `into`.
+void add_prefixed(FieldErrors& into, FieldErrors&& from, const std::string& prefix);
+
+// ---- Output ----
 
 // printf-style formatting of one number.
 std::string fmt(const char* format, double x);
+// A CSV cell: quoted (RFC 4180) when it holds a comma, a quote or a line break.
+std::string csv_cell(const std::string& s);
+// A JSON document as --json prints it: compact (the bytes the API answers), then a newline.
+void print_json(const std::string& text);
+void print_json(const nlohmann::json& j);
 
 }  // namespace bikestab::cli

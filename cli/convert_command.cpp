@@ -3,9 +3,11 @@
 // bicycle file (`bikestab band --bike converted.json`).
 #include <cmath>
 #include <iostream>
+#include <memory>
 #include <numbers>
 
 #include "cli/command.h"
+#include "core/input.h"
 #include "core/multibody/convert.h"
 #include "core/multibody/equilibrium.h"
 #include "core/multibody/sevilla.h"
@@ -15,32 +17,43 @@ namespace {
 
 using nlohmann::json;
 
-int cmd_convert(int argc, char** argv) {
-  const Args a(argc, argv, {"--bike", "--to"}, {"--json"});
-  const Bike bike = resolve_bike(a.get("--bike"));
-  const std::string to = a.get("--to");
-  if (to != "benchmark")
-    throw ValidationError({{"--to", "\"" + to + "\"", "must be \"benchmark\" (the only target parametrisation)"}});
+struct ConvertOptions {
+  DesignFlags design;
+  std::string to;
+  OutputFlags out;
+};
 
-  Params p = bike.params;
+int convert_command(const ConvertOptions& o) {
+  FieldErrors errors;
+  auto bike = read_bike_flag(o.design.bike, errors);
+  if (o.to != "benchmark")
+    errors.add("--to", json_text(o.to), "must be \"benchmark\" (the only target parametrisation)");
+  errors.throw_if_any();
+
+  Params p;
   std::string how = "already in the benchmark parametrisation; unchanged";
-  if (bike.parametrisation == "sevilla") {
-    const multibody::SevillaParams s = multibody::sevilla_from_values(bike.values);
-    multibody::validate(s);
-    const multibody::Whipple model = multibody::model_from_sevilla(s);
-    const double pitch = multibody::equilibrium_pitch(model);
-    p = multibody::benchmark_from_model(model);
-    validate(p);
+  if (const Params* benchmark = bike->benchmark()) {
+    p = *benchmark;
+  } else {
+    const auto& s = std::get<multibody::SevillaParams>(bike->params);
+    const double pitch = multibody::equilibrium_pitch(multibody::model_from_sevilla(s));
+    p = multibody::benchmark_from_sevilla(s);
     how = "converted from the sevilla parametrisation by `bikestab convert` at the equilibrium pitch beta = " +
           fmt("%.15g", pitch) + " rad (" + fmt("%.10g", pitch * 180 / std::numbers::pi) +
           " deg, about the y axis, z up); benchmark axes: x forward, y right, z down";
   }
-  const std::string name = bike.name + (bike.parametrisation == "benchmark" ? "" : " (benchmark)");
+  const std::string name = bike->name + (bike->benchmark() ? "" : " (benchmark)");
 
-  if (a.flag("--json")) {
-    const json out = {
-        {"name", name}, {"parametrisation", "benchmark"}, {"description", how}, {"parameters", params_to_json(p)}};
-    std::cout << out.dump(2) << "\n";
+  if (o.out.json) {
+    print_json(json{
+        {"name", name}, {"parametrisation", "benchmark"}, {"description", how}, {"parameters", params_to_json(p)}});
+    return 0;
+  }
+  if (o.out.csv) {
+    std::cout << "parameter,value,unit,meaning\n";
+    for (std::size_t i = 0; i < Params::kCount; ++i)
+      std::cout << kParamNames[i] << "," << format_number(p[i]) << "," << csv_cell(std::string(param_unit(i))) << ","
+                << csv_cell(std::string(param_meaning(i))) << "\n";
     return 0;
   }
   std::cout << name << ": " << how << "\n";
@@ -53,8 +66,17 @@ int cmd_convert(int argc, char** argv) {
   return 0;
 }
 
+void add_convert_command(CLI::App& app) {
+  auto o = std::make_shared<ConvertOptions>();
+  CLI::App* cmd = add_command(app, "convert", "a bicycle as the 26 benchmark parameters (the JSON is a bicycle file)",
+                              [o] { return convert_command(*o); });
+  add_design_flags(*cmd, o->design, false);
+  cmd->add_option("--to", o->to, "the target parametrisation: benchmark")->required()->type_name("benchmark");
+  add_output_flags(*cmd, o->out, true);
+}
+
 }  // namespace
 
-BIKESTAB_COMMAND(convert, "convert --bike BIKE --to benchmark [--json]", cmd_convert);
+BIKESTAB_COMMANDS(add_convert_command);
 
 }  // namespace bikestab::cli

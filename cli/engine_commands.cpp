@@ -1,63 +1,71 @@
-// Engine subcommands: presets, eig, band, sweep, matrices.
+// Engine subcommands: presets, eig, band, sweep, matrices. Their --json is the pipeline's
+// serialised result (core/pipeline.h), the bytes the HTTP API answers; the text and CSV tables
+// are drawn from the typed results of the same pipeline.
 #include <cmath>
 #include <iostream>
+#include <memory>
 
 #include "cli/command.h"
+#include "core/input.h"
+#include "core/pipeline.h"
 #include "core/presets.h"
-#include "core/results_json.h"
 
 namespace bikestab::cli {
 namespace {
 
 using nlohmann::json;
 
-void print_json(const json& j) { std::cout << j.dump(2) << "\n"; }
+// ---- presets ----
 
-std::string fmt(const char* f, double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, x);
-  return buf;
-}
-
-int cmd_presets(int argc, char** argv) {
-  const Args a(argc, argv, {}, {"--json"});
-  if (a.flag("--json")) {
+int presets_command(const OutputFlags& out) {
+  if (out.json) {
     json list = json::array();
     for (const auto& p : presets())
-      list.push_back({{"name", p.name}, {"description", p.description}, {"parametrisation", p.parametrisation}});
+      list.push_back({{"name", p.name},
+                      {"description", p.description},
+                      {"parametrisation", parametrisation_name(p.bicycle.parametrisation())}});
     print_json(list);
     return 0;
   }
-  for (const auto& p : presets()) std::cout << p.name << "\t" << p.parametrisation << "\t" << p.description << "\n";
+  if (out.csv) std::cout << "name,parametrisation,description\n";
+  for (const auto& p : presets()) {
+    const std::string_view kind = parametrisation_name(p.bicycle.parametrisation());
+    if (out.csv) {
+      std::cout << csv_cell(p.name) << "," << kind << "," << csv_cell(p.description) << "\n";
+    } else {
+      std::cout << p.name << "\t" << kind << "\t" << p.description << "\n";
+    }
+  }
   return 0;
 }
 
-const std::set<std::string> kBikeOptions = {"--bike", "--model"};
+// ---- eig ----
 
-// What every JSON result says about where it came from. Whatever the input parametrisation,
-// the matrices and eigenvectors are in the benchmark convention (core/engine.h).
-void tag(json& j, const Bike& bike, Model model) {
-  j["model"] = model_name(model);
-  j["parametrisation"] = bike.parametrisation;
-  j["convention"] = "benchmark: q = [lean phi, steer delta] as in Meijaard et al. 2007";
-}
+struct EigOptions {
+  DesignFlags design;
+  double speed = 0;
+  OutputFlags out;
+};
 
-int cmd_eig(int argc, char** argv) {
-  std::set<std::string> opts = kBikeOptions;
-  opts.insert("--speed");
-  const Args a(argc, argv, opts, {"--json"});
-  const Bike bike = resolve_bike(a.get("--bike"));
-  const double v = a.number("--speed");
-  check_speed(v, "--speed");
-  const Model model = model_of(a, bike);
-  const auto r = eigen_at(linearise(bike, model), v);
-  if (a.flag("--json")) {
-    json j = to_json(r);
-    tag(j, bike, model);
-    print_json(j);
+int eig_command(const EigOptions& o) {
+  FieldErrors errors;
+  auto design = read_design_flags(o.design, errors);
+  const auto v = read_speed_flag(o.speed, "--speed", errors);
+  errors.throw_if_any();
+  Workspace ws;
+  if (o.out.json) {
+    print_json(eigenvalues_json(*design, *v, ws));
     return 0;
   }
-  std::cout << bike.name << " at v = " << format_number(v) << " m/s (" << model_name(model)
+  const EigenResult r = analyse_eigenvalues(*design, *v, ws);
+  if (o.out.csv) {
+    std::cout << "mode,re,im,abs_lean,abs_steer\n";
+    for (const auto& e : r.modes)
+      std::cout << mode_name(e.mode) << "," << format_number(e.s.real()) << "," << format_number(e.s.imag()) << ","
+                << format_number(std::abs(e.lean)) << "," << format_number(std::abs(e.steer)) << "\n";
+    return 0;
+  }
+  std::cout << design->bicycle.name << " at v = " << format_number(*v) << " m/s (" << model_name(design->model)
             << ", benchmark convention): " << (r.stable ? "stable" : "unstable") << "\n";
   std::cout << "  mode           re [1/s]        im [1/s]    |lean|  |steer|\n";
   for (const auto& e : r.modes) {
@@ -69,27 +77,52 @@ int cmd_eig(int argc, char** argv) {
   return 0;
 }
 
-int cmd_band(int argc, char** argv) {
-  const Args a(argc, argv, kBikeOptions, {"--json"});
-  const Bike bike = resolve_bike(a.get("--bike"));
-  const Model model = model_of(a, bike);
-  const Band band = stability_band(linearise(bike, model));
-  std::optional<Sensitivities> sens;
-  if (bike.parametrisation == "benchmark") sens = band_sensitivities(bike.params, band);
-  if (a.flag("--json")) {
-    json j = to_json(band, sens ? &*sens : nullptr);
-    tag(j, bike, model);
-    print_json(j);
+// ---- band ----
+
+struct BandOptions {
+  DesignFlags design;
+  OutputFlags out;
+};
+
+// The CSV of a band: a column per critical speed, its value in the first row and its derivative
+// with respect to each benchmark parameter in the rows below (benchmark bicycles only); a speed
+// that does not exist, or a derivative not available, is an empty cell.
+void print_band_csv(const BandResult& r) {
+  auto cell = [](const std::optional<double>& x) { return x ? format_number(*x) : std::string(); };
+  std::cout << "quantity,weave_speed,capsize_speed\n";
+  std::cout << "speed," << cell(r.band.weave_speed) << "," << cell(r.band.capsize_speed) << "\n";
+  if (!r.sensitivities) return;
+  const Sensitivities& s = *r.sensitivities;
+  for (std::size_t i = 0; i < Params::kCount; ++i) {
+    auto d = [&](const std::optional<Gradient>& g) { return g ? format_number((*g)[i]) : std::string(); };
+    std::cout << "d/d" << kParamNames[i] << "," << d(s.weave_speed) << "," << d(s.capsize_speed) << "\n";
+  }
+}
+
+int band_command(const BandOptions& o) {
+  FieldErrors errors;
+  auto design = read_design_flags(o.design, errors);
+  errors.throw_if_any();
+  Workspace ws;
+  if (o.out.json) {
+    print_json(band_json(*design, ws));
     return 0;
   }
+  const BandResult r = analyse_band(*design, ws);
+  if (o.out.csv) {
+    print_band_csv(r);
+    return 0;
+  }
+  const Band& band = r.band;
   auto speed = [](const std::optional<double>& x) { return x ? fmt("%.10f", *x) + " m/s" : std::string("none"); };
-  std::cout << bike.name << " (" << model_name(model) << "): " << describe(band) << "\n";
+  std::cout << design->bicycle.name << " (" << model_name(design->model) << "): " << describe(band) << "\n";
   std::cout << "  weave speed        " << speed(band.weave_speed) << "\n";
   std::cout << "  capsize speed      " << speed(band.capsize_speed) << "\n";
   std::cout << "  weave pair born at " << speed(band.weave_birth_speed) << "\n";
   for (const auto& c : band.crossings)
     std::cout << "  at " << fmt("%.10f", c.speed) << " m/s the " << mode_name(c.mode) << " mode becomes "
               << (c.becomes_stable ? "stable" : "unstable") << "\n";
+  const auto& sens = r.sensitivities;
   if (sens && (sens->weave_speed || sens->capsize_speed)) {
     std::cout << "  sensitivities [m/s per unit]   d(weave speed)   d(capsize speed)\n";
     for (std::size_t i = 0; i < Params::kCount; ++i) {
@@ -103,30 +136,27 @@ int cmd_band(int argc, char** argv) {
   return 0;
 }
 
-int cmd_sweep(int argc, char** argv) {
-  std::set<std::string> opts = kBikeOptions;
-  opts.insert({"--from", "--to", "--step"});
-  const Args a(argc, argv, opts, {"--json", "--csv"});
-  const Bike bike = resolve_bike(a.get("--bike"));
-  const double from = a.number("--from"), to = a.number("--to"), step = a.number("--step");
-  check_speed(from, "--from");
-  check_speed(to, "--to");
-  if (!(step > 0)) throw ValidationError({{"--step", format_number(step), "must be > 0"}});
-  if (to < from) throw ValidationError({{"--to", format_number(to), "must be >= --from"}});
-  const auto speeds = speed_range(from, to, step);
-  if (speeds.size() > 100000)
-    throw ValidationError({{"--step", format_number(step), "at most 100000 speeds per sweep"}});
-  const Model model = model_of(a, bike);
-  const Sweep s = sweep(linearise(bike, model), speeds);
-  if (a.flag("--json")) {
-    json j = to_json(s);
-    tag(j, bike, model);
-    print_json(j);
+// ---- sweep ----
+
+struct SweepOptions {
+  DesignFlags design;
+  double from = 0, to = 0, step = 0;
+  OutputFlags out;
+};
+
+int sweep_command(const SweepOptions& o) {
+  FieldErrors errors;
+  auto design = read_design_flags(o.design, errors);
+  const auto speeds = speed_grid(o.from, o.to, o.step, GridFields{"--from", "--to", "--step"}, errors);
+  errors.throw_if_any();
+  Workspace ws;
+  if (o.out.json) {
+    print_json(sweep_json(*design, *speeds, ws));
     return 0;
   }
+  const Sweep s = analyse_sweep(*design, *speeds, ws);
   // CSV and text: one row per speed, re and im of each mode curve.
-  const bool csv = a.flag("--csv");
-  const char* sep = csv ? "," : "\t";
+  const char* sep = o.out.csv ? "," : "\t";
   std::cout << "speed";
   for (const auto& c : s.curves) {
     const std::string n = std::string(mode_name(c.mode)) + (c.branch ? std::to_string(c.branch + 1) : "");
@@ -144,24 +174,37 @@ int cmd_sweep(int argc, char** argv) {
   return 0;
 }
 
-int cmd_matrices(int argc, char** argv) {
-  const Args a(argc, argv, kBikeOptions, {"--json"});
-  const Bike bike = resolve_bike(a.get("--bike"));
-  const Model model = model_of(a, bike);
-  const Canonical m = linearise(bike, model);
-  if (a.flag("--json")) {
-    json j = to_json(m);
-    const std::string equation = j["convention"];
-    tag(j, bike, model);
-    j["convention"] = "benchmark: " + equation;
-    print_json(j);
+// ---- matrices ----
+
+struct MatricesOptions {
+  DesignFlags design;
+  OutputFlags out;
+};
+
+int matrices_command(const MatricesOptions& o) {
+  FieldErrors errors;
+  auto design = read_design_flags(o.design, errors);
+  errors.throw_if_any();
+  Workspace ws;
+  if (o.out.json) {
+    print_json(matrices_json(*design, ws));
+    return 0;
+  }
+  const Canonical m = linearise(*design, ws);
+  if (o.out.csv) {
+    std::cout << "matrix,a11,a12,a21,a22\n";
+    for (auto [name, A] : {std::pair{"M", &m.M}, {"C1", &m.C1}, {"K0", &m.K0}, {"K2", &m.K2}})
+      std::cout << name << "," << format_number((*A)(0, 0)) << "," << format_number((*A)(0, 1)) << ","
+                << format_number((*A)(1, 0)) << "," << format_number((*A)(1, 1)) << "\n";
+    std::cout << "g," << format_number(m.g) << ",,,\n";
     return 0;
   }
   auto show = [](const char* name, const Mat2<double>& A) {
     std::cout << "  " << name << " = [" << fmt("%.15g", A(0, 0)) << ", " << fmt("%.15g", A(0, 1)) << "; "
               << fmt("%.15g", A(1, 0)) << ", " << fmt("%.15g", A(1, 1)) << "]\n";
   };
-  std::cout << bike.name << " (" << model_name(model) << "), q = [lean, steer], benchmark convention\n";
+  std::cout << design->bicycle.name << " (" << model_name(design->model)
+            << "), q = [lean, steer], benchmark convention\n";
   show("M ", m.M);
   show("C1", m.C1);
   show("K0", m.K0);
@@ -170,13 +213,54 @@ int cmd_matrices(int argc, char** argv) {
   return 0;
 }
 
+// ---- Registration ----
+
+void add_engine_commands(CLI::App& app) {
+  {
+    auto o = std::make_shared<OutputFlags>();
+    CLI::App* cmd = add_command(app, "presets", "list the bicycles shipped with bikestab (the BIKE names)",
+                                [o] { return presets_command(*o); });
+    add_output_flags(*cmd, *o, true);
+  }
+  {
+    auto o = std::make_shared<EigOptions>();
+    CLI::App* cmd = add_command(app, "eig", "eigenvalues and modes at one speed", [o] { return eig_command(*o); });
+    add_design_flags(*cmd, o->design);
+    cmd->add_option("--speed", o->speed, "forward speed [m/s]")->required()->type_name("V");
+    add_output_flags(*cmd, o->out, true);
+  }
+  {
+    auto o = std::make_shared<BandOptions>();
+    CLI::App* cmd = add_command(app, "band", "the speeds at which the bicycle is self-stable, and their sensitivities",
+                                [o] { return band_command(*o); });
+    add_design_flags(*cmd, o->design);
+    add_output_flags(*cmd, o->out, true);
+    cmd->footer(
+        cmd->get_footer() + "\n" +
+        "--csv: a column per critical speed (weave_speed, capsize_speed); the row `speed` holds the speeds, the rows\n"
+        "`d/dw` ... `d/dIFyy` their derivatives [m/s per unit] (benchmark bicycles only); empty: none.");
+  }
+  {
+    auto o = std::make_shared<SweepOptions>();
+    CLI::App* cmd = add_command(app, "sweep", "eigenvalues over a range of speeds, one row per speed",
+                                [o] { return sweep_command(*o); });
+    add_design_flags(*cmd, o->design);
+    cmd->add_option("--from", o->from, "first speed [m/s]")->required()->type_name("A");
+    cmd->add_option("--to", o->to, "last speed [m/s]")->required()->type_name("B");
+    cmd->add_option("--step", o->step, "speed step [m/s]")->required()->type_name("S");
+    add_output_flags(*cmd, o->out, true);
+  }
+  {
+    auto o = std::make_shared<MatricesOptions>();
+    CLI::App* cmd = add_command(app, "matrices", "the linearised equations of motion: M, C1, K0, K2 and g",
+                                [o] { return matrices_command(*o); });
+    add_design_flags(*cmd, o->design);
+    add_output_flags(*cmd, o->out, true);
+  }
+}
 
 }  // namespace
 
-BIKESTAB_COMMAND(presets, "presets [--json]", cmd_presets);
-BIKESTAB_COMMAND(eig, "eig --bike BIKE --speed V [--model M] [--json]", cmd_eig);
-BIKESTAB_COMMAND(band, "band --bike BIKE [--model M] [--json]", cmd_band);
-BIKESTAB_COMMAND(sweep, "sweep --bike BIKE --from A --to B --step S [--model M] [--json | --csv]", cmd_sweep);
-BIKESTAB_COMMAND(matrices, "matrices --bike BIKE [--model M] [--json]", cmd_matrices);
+BIKESTAB_COMMANDS(add_engine_commands);
 
 }  // namespace bikestab::cli

@@ -3,18 +3,17 @@
 #include <pthread.h>
 
 #include <atomic>
-#include <cerrno>
-#include <cmath>
 #include <csignal>
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <thread>
 
 #include "cli/command.h"
+#include "core/design_key.h"
 #include "server/server.h"
-#include "store/result_cache.h"
 
 namespace bikestab::cli {
 namespace {
@@ -23,23 +22,7 @@ void log_line(const nlohmann::json& j) {
   std::cerr << j.dump() << std::endl;
 }
 
-std::int64_t integer_option(const Args& a, const std::string& name, double lo, double hi) {
-  const double x = a.number(name);
-  if (x != std::floor(x) || x < lo || x > hi)
-    throw UsageError(name + " must be a whole number in [" + format_number(lo) + ", " + format_number(hi) + "]");
-  return static_cast<std::int64_t>(x);
-}
-
-int cmd_serve(int argc, char** argv) {
-  const Args a(argc, argv, {"--host", "--port", "--db", "--threads", "--web", "--cache-rows"}, {});
-  if (!a.positional.empty()) throw UsageError("unexpected argument '" + a.positional[0] + "'");
-  server::Options o;
-  if (a.has("--host")) o.host = a.get("--host");
-  if (a.has("--port")) o.port = static_cast<int>(integer_option(a, "--port", 0, 65535));
-  if (a.has("--db")) o.db_path = a.get("--db");
-  if (a.has("--threads")) o.threads = static_cast<int>(integer_option(a, "--threads", 1, 1024));
-  if (a.has("--cache-rows")) o.cache_rows = integer_option(a, "--cache-rows", 1, 1e12);
-  if (a.has("--web")) o.web_dir = a.get("--web");
+int serve_command(const server::Options& o) {
   const std::filesystem::path db_dir = std::filesystem::path(o.db_path).parent_path();
   if (!db_dir.empty()) std::filesystem::create_directories(db_dir);
 
@@ -70,7 +53,7 @@ int cmd_serve(int argc, char** argv) {
             {"cache_rows", o.cache_rows},
             {"threads", o.threads > 0 ? o.threads : server::kDefaultThreads},
             {"web", std::filesystem::is_directory(o.web_dir) ? o.web_dir : "(not built: placeholder page)"},
-            {"engine", store::engine_version()}});
+            {"engine", std::string(engine_version())}});
   const bool ok = srv.run();
   done = true;
   waiter.join();
@@ -79,11 +62,29 @@ int cmd_serve(int argc, char** argv) {
   return ok ? 0 : 1;
 }
 
+void add_serve_command(CLI::App& app) {
+  auto o = std::make_shared<server::Options>();
+  CLI::App* cmd = add_command(app, "serve", "the HTTP API (/api/v1) and the web page, until SIGINT or SIGTERM",
+                              [o] { return serve_command(*o); });
+  cmd->add_option("--host", o->host, "the address to listen on")->type_name("HOST")->capture_default_str();
+  cmd->add_option("--port", o->port, "the port (0: any free port)")
+      ->check(CLI::Range(0, 65535))
+      ->type_name("PORT")
+      ->capture_default_str();
+  add_db_flag(*cmd, o->db_path);
+  cmd->add_option("--threads", o->threads, "worker threads, one per open connection")
+      ->check(CLI::Range(1, 1024))
+      ->type_name("N")
+      ->default_str(std::to_string(server::kDefaultThreads));
+  cmd->add_option("--web", o->web_dir, "the built web assets")->type_name("DIR")->capture_default_str();
+  cmd->add_option("--cache-rows", o->cache_rows, "results the database keeps (the newest)")
+      ->check(CLI::Range(std::int64_t{1}, std::int64_t{1'000'000'000'000}))
+      ->type_name("N")
+      ->capture_default_str();
+}
+
 }  // namespace
 
-BIKESTAB_COMMAND(serve,
-                 "serve [--host 127.0.0.1] [--port 8080] [--db ./var/bikestab.db] [--threads N] [--web DIR] "
-                 "[--cache-rows 1000000]",
-                 cmd_serve);
+BIKESTAB_COMMANDS(add_serve_command);
 
 }  // namespace bikestab::cli

@@ -11,9 +11,8 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <sstream>
+#include <memory>
 
 #include "cli/command.h"
 #include "server/server.h"
@@ -29,19 +28,25 @@ extern "C" void on_sigint(int) {
   g_interrupted = 1;
 }
 
-std::string db_path(const Args& a) {
-  return a.has("--db") ? a.get("--db") : server::Options{}.db_path;
+// The spec file as JSON; its errors, the spec's own too, on fields prefixed with "<file>: ".
+json read_spec_file(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw UsageError("cannot read '" + path + "'");
+  FieldErrors errors;
+  auto doc = read_json_file(path, errors);
+  errors.throw_if_any();
+  return std::move(*doc);
 }
 
-json read_json_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw UsageError("cannot read '" + path + "'");
-  std::stringstream text;
-  text << in.rdbuf();
+studies::StudySpec parse_spec_file(const std::string& path) {
+  const json doc = read_spec_file(path);
   try {
-    return json::parse(text.str());
-  } catch (const json::parse_error& e) {
-    throw UsageError(path + ": not valid JSON: " + e.what());
+    return studies::parse_study_spec(doc);
+  } catch (const ValidationError& e) {
+    FieldErrors errors;
+    errors.add(e, path + ": ");
+    errors.throw_if_any();
+    throw;
   }
 }
 
@@ -172,12 +177,16 @@ class ProgressView {
   std::chrono::steady_clock::time_point last_{};
 };
 
-int study_run(int argc, char** argv) {
-  const Args a(argc, argv, {"--db"}, {"--json"});
-  if (a.positional.size() != 2) throw UsageError("study run needs one SPEC.json");
-  const json doc = read_json_file(a.positional[1]);
-  const studies::StudySpec spec = studies::parse_study_spec(doc);  // ValidationError: exit 3
-  const std::string path = db_path(a);
+struct StudyOptions {
+  std::string spec;  // run: SPEC.json
+  std::string id;    // show: ID
+  std::string db = server::Options{}.db_path;
+  OutputFlags out;
+};
+
+int study_run(const StudyOptions& a) {
+  const studies::StudySpec spec = parse_spec_file(a.spec);  // ValidationError: exit 3
+  const std::string& path = a.db;
   if (const auto dir = std::filesystem::path(path).parent_path(); !dir.empty())
     std::filesystem::create_directories(dir);
   store::ResultCache cache(path);
@@ -202,8 +211,8 @@ int study_run(int argc, char** argv) {
   const auto row = db.get(id);
   const json status = studies::study_status_json(*row, false);
   const auto result = db.result(id);
-  if (a.flag("--json")) {
-    std::cout << (result ? json::parse(*result) : status).dump(2) << "\n";
+  if (a.out.json) {
+    print_json(result ? json::parse(*result) : status);
   } else if (result) {
     print_result(status, json::parse(*result), std::cout);
   } else {
@@ -213,25 +222,33 @@ int study_run(int argc, char** argv) {
   return report.outcome == studies::JobOutcome::cancelled ? 130 : 0;
 }
 
-int study_list(int argc, char** argv) {
-  const Args a(argc, argv, {"--db"}, {"--json"});
-  if (a.positional.size() != 1) throw UsageError("study list takes no arguments");
-  store::StudiesStore db(db_path(a));
+int study_list(const StudyOptions& a) {
+  store::StudiesStore db(a.db);
   const auto rows = db.list(1000);
-  if (a.flag("--json")) {
+  if (a.out.json) {
     json list = json::array();
     for (const auto& r : rows) list.push_back(studies::study_status_json(r, false));
-    std::cout << list.dump(2) << "\n";
+    print_json(list);
     return 0;
   }
-  std::printf("%6s  %-8s  %-9s  %-17s  %-10s  %-24s  %s\n", "ID", "KIND", "STATUS", "PROGRESS", "BEST", "CREATED",
-              "NAME");
+  if (a.out.csv) {
+    std::printf("id,kind,status,done,total,best,created,name\n");
+  } else {
+    std::printf("%6s  %-8s  %-9s  %-17s  %-10s  %-24s  %s\n", "ID", "KIND", "STATUS", "PROGRESS", "BEST", "CREATED",
+                "NAME");
+  }
   for (const auto& r : rows) {
-    std::string best = "-";
+    std::string best = a.out.csv ? "" : "-";
     if (r.best) {
       const json b = json::parse(*r.best);
       if (b.contains("objective") && b["objective"].is_number()) best = fmt("%.4f", b["objective"].get<double>());
       if (b.contains("stable_range")) best = fmt("%.4f", b["stable_range"].get<double>());
+    }
+    if (a.out.csv) {
+      std::printf("%lld,%s,%s,%lld,%lld,%s,%s,%s\n", static_cast<long long>(r.id), csv_cell(r.kind).c_str(),
+                  csv_cell(r.status).c_str(), static_cast<long long>(r.done), static_cast<long long>(r.total),
+                  best.c_str(), csv_cell(r.created).c_str(), csv_cell(r.name).c_str());
+      continue;
     }
     const std::string progress = std::to_string(r.done) + "/" + std::to_string(r.total);
     std::printf("%6lld  %-8s  %-9s  %-17s  %-10s  %-24s  %s\n", static_cast<long long>(r.id), r.kind.c_str(),
@@ -240,10 +257,8 @@ int study_list(int argc, char** argv) {
   return 0;
 }
 
-int study_show(int argc, char** argv) {
-  const Args a(argc, argv, {"--db"}, {"--json"});
-  if (a.positional.size() != 2) throw UsageError("study show needs a study ID");
-  const std::string& text = a.positional[1];
+int study_show(const StudyOptions& a) {
+  const std::string& text = a.id;
   std::size_t used = 0;
   long long id = 0;
   try {
@@ -253,14 +268,14 @@ int study_show(int argc, char** argv) {
   }
   if (used == 0 || used != text.size() || id < 1)
     throw UsageError("study ID must be a positive integer, got '" + text + "'");
-  store::StudiesStore db(db_path(a));
+  store::StudiesStore db(a.db);
   const auto row = db.get(id);
-  if (!row) throw UsageError("no study " + text + " in " + db_path(a) + " (`bikestab study list` lists them)");
+  if (!row) throw UsageError("no study " + text + " in " + a.db + " (`bikestab study list` lists them)");
   json status = studies::study_status_json(*row, true);
   const auto result = db.result(id);
-  if (a.flag("--json")) {
+  if (a.out.json) {
     if (result) status["result"] = json::parse(*result);
-    std::cout << status.dump(2) << "\n";
+    print_json(status);
     return 0;
   }
   if (result) {
@@ -274,21 +289,30 @@ int study_show(int argc, char** argv) {
   return 0;
 }
 
-int cmd_study(int argc, char** argv) {
-  const std::string sub = argc > 2 ? argv[2] : "";
-  if (sub == "run") return study_run(argc, argv);
-  if (sub == "list") return study_list(argc, argv);
-  if (sub == "show") return study_show(argc, argv);
-  throw UsageError(sub.empty() ? "study needs a subcommand: run, list or show"
-                               : "unknown study subcommand '" + sub + "' (run, list or show)");
+void add_study_commands(CLI::App& app) {
+  CLI::App* study = app.add_subcommand("study", "design studies (sweeps, optimisations; docs/STUDIES.md)");
+  study->require_subcommand(1);
+  auto o = std::make_shared<StudyOptions>();
+  CLI::App* run =
+      add_command(*study, "run", "run a study in the foreground (Ctrl-C cancels it)", [o] { return study_run(*o); });
+  run->add_option("SPEC", o->spec, "the study spec, a JSON file (docs/STUDIES.md)")->required()->type_name("SPEC.json");
+  add_db_flag(*run, o->db);
+  add_output_flags(*run, o->out, false);
+
+  CLI::App* list =
+      add_command(*study, "list", "the studies in the database, newest first", [o] { return study_list(*o); });
+  add_db_flag(*list, o->db);
+  add_output_flags(*list, o->out, true);
+
+  CLI::App* show = add_command(*study, "show", "one study: its status, and its result when it has one",
+                               [o] { return study_show(*o); });
+  show->add_option("ID", o->id, "the study's id (`bikestab study list`)")->required();
+  add_db_flag(*show, o->db);
+  add_output_flags(*show, o->out, false);
 }
 
 }  // namespace
 
-BIKESTAB_COMMAND(study,
-                 "study run SPEC.json [--db ./var/bikestab.db] [--json]   (docs/STUDIES.md)\n"
-                 "  bikestab study list [--db FILE] [--json]\n"
-                 "  bikestab study show ID [--db FILE] [--json]",
-                 cmd_study);
+BIKESTAB_COMMANDS(add_study_commands);
 
 }  // namespace bikestab::cli

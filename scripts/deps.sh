@@ -12,6 +12,7 @@ packages=(
   nlohmann-json3-dev     # JSON
   libsqlite3-dev         # SQLite 3
   libcpp-httplib-dev     # HTTP server (shared library, see docs/ARCHITECTURE.md)
+  libcli11-dev           # command-line parsing (CLI11, header-only)
   libgtest-dev           # GoogleTest
   libbenchmark-dev       # Google Benchmark
 )

@@ -1,11 +1,17 @@
 // The real bikestab executable: outputs and error paths.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
 
+#include "core/design_key.h"
+#include "core/input.h"
+#include "core/pipeline.h"
 #include "test_support.h"
 
 namespace bikestab {
@@ -14,7 +20,9 @@ namespace {
 using test::CliRun;
 
 // Runs the CLI; stdout (and stderr when asked) captured.
-CliRun run(const std::string& args, bool with_stderr = false) { return test::run_cli(args, with_stderr); }
+CliRun run(const std::string& args, bool with_stderr = false) {
+  return test::run_cli(args, with_stderr);
+}
 
 TEST(Cli, BandJsonGivesThePublishedCriticalSpeeds) {
   const CliRun r = run("band --bike benchmark --json");
@@ -72,17 +80,179 @@ TEST(Cli, BadFileNamesTheFileAndTheField) {
   std::ofstream(path) << nlohmann::json{{"parameters", params}}.dump();
   const CliRun r = run("band --bike " + path, true);
   EXPECT_EQ(r.status, 3);
-  EXPECT_NE(r.out.find(path + ": mB = -85: must be > 0"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(path + ": parameters.mB = -85: must be > 0"), std::string::npos) << r.out;
 }
 
 TEST(Cli, UsageErrorsExitTwo) {
   EXPECT_EQ(run("eig --bike benchmark").status, 2);               // --speed missing
   EXPECT_EQ(run("eig --bike benchmark --speed fast").status, 2);  // not a number
-  EXPECT_EQ(run("eig --bike nonesuch --speed 1").status, 2);      // neither preset nor file
   EXPECT_EQ(run("frobnicate").status, 2);
+  EXPECT_EQ(run("").status, 2);
+  EXPECT_EQ(run("band --bike benchmark --json --csv").status, 2);  // one or the other
+  EXPECT_EQ(run("band --bike benchmark surplus").status, 2);
+  EXPECT_EQ(run("serve --port 70000").status, 2);
   const CliRun r = run("eig --bike benchmark --speed -1", true);
   EXPECT_EQ(r.status, 3);
   EXPECT_NE(r.out.find("--speed = -1: speed must be a finite number of m/s in [0, 100]"), std::string::npos) << r.out;
+  // Neither a preset nor a file: an unknown preset, invalid input like any other (the input
+  // boundary's rule, as in the API).
+  const CliRun unknown = run("eig --bike nonesuch --speed 1", true);
+  EXPECT_EQ(unknown.status, 3);
+  EXPECT_NE(unknown.out.find("--bike = \"nonesuch\": unknown preset"), std::string::npos) << unknown.out;
+  const CliRun missing = run("band --bike no/such/file.json", true);
+  EXPECT_EQ(missing.status, 3);
+  EXPECT_NE(missing.out.find("--bike = \"no/such/file.json\": no such file"), std::string::npos) << missing.out;
+}
+
+TEST(Cli, MistakesOfSeveralFlagsAreReportedTogether) {
+  const CliRun r = run("eig --bike nonesuch --speed -1 --model fast", true);
+  EXPECT_EQ(r.status, 3);
+  for (const char* line :
+       {"--bike = \"nonesuch\"", "--model = \"fast\": must be \"closed-form\" or \"multibody\"", "--speed = -1"})
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
+}
+
+TEST(Cli, UnknownFlagIsNamedWithTheNearestKnownOne) {
+  const CliRun r = run("band --bik benchmark", true);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("unknown option --bik (did you mean --bike?)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bikestab band --help"), std::string::npos) << r.out;
+  const CliRun json = run("sweep --bike benchmark --from 0 --to 1 --step 0.5 --jsno", true);
+  EXPECT_EQ(json.status, 2);
+  EXPECT_NE(json.out.find("unknown option --jsno (did you mean --json?)"), std::string::npos) << json.out;
+  const CliRun far = run("band --bike benchmark --frobnicate", true);
+  EXPECT_EQ(far.status, 2);
+  EXPECT_NE(far.out.find("unknown option --frobnicate"), std::string::npos) << far.out;
+  EXPECT_EQ(far.out.find("did you mean"), std::string::npos) << far.out;
+  const CliRun cmd = run("bnad --bike benchmark", true);
+  EXPECT_EQ(cmd.status, 2);
+  EXPECT_NE(cmd.out.find("unknown command 'bnad' (did you mean band?)"), std::string::npos) << cmd.out;
+}
+
+TEST(Cli, HelpForTheProgramAndEveryCommand) {
+  const CliRun top = run("--help");
+  EXPECT_EQ(top.status, 0);
+  for (const char* cmd : {"presets", "eig", "band", "sweep", "matrices", "convert", "serve", "study"})
+    EXPECT_NE(top.out.find(std::string("  ") + cmd + " "), std::string::npos) << cmd << "\n" << top.out;
+  const std::vector<std::pair<std::string, std::vector<std::string>>> flags = {
+      {"presets", {"--json", "--csv"}},
+      {"eig", {"--bike", "--model", "--speed", "--json", "--csv"}},
+      {"band", {"--bike", "--model", "--json", "--csv"}},
+      {"sweep", {"--bike", "--model", "--from", "--to", "--step", "--json", "--csv"}},
+      {"matrices", {"--bike", "--model", "--json", "--csv"}},
+      {"convert", {"--bike", "--to", "--json", "--csv"}},
+      {"serve", {"--host", "--port", "--db", "--threads", "--web", "--cache-rows"}},
+      {"study", {"run", "list", "show"}},
+      {"study run", {"SPEC", "--db", "--json"}},
+      {"study list", {"--db", "--json", "--csv"}},
+      {"study show", {"ID", "--db", "--json"}},
+  };
+  for (const auto& [cmd, names] : flags) {
+    const CliRun r = run(cmd + " --help");
+    EXPECT_EQ(r.status, 0) << cmd;
+    EXPECT_NE(r.out.find("Usage: bikestab " + cmd), std::string::npos) << r.out;
+    for (const auto& n : names) EXPECT_NE(r.out.find(n), std::string::npos) << cmd << ": " << n << "\n" << r.out;
+  }
+}
+
+TEST(Cli, VersionNamesTheProgramAndTheEngine) {
+  const CliRun r = run("--version");
+  EXPECT_EQ(r.status, 0);
+  const std::string engine(engine_version());
+  const std::string project = engine.substr(0, engine.find('+'));  // the engine's version starts with it
+  EXPECT_EQ(r.out, "bikestab " + project + "\nengine " + engine + "\n");
+}
+
+TEST(Cli, JsonIsThePipelinesTextByteForByte) {
+  FieldErrors errors;
+  const Design d = make_design(*read_preset_name("benchmark", "", errors), std::nullopt);
+  Workspace ws;
+  EXPECT_EQ(run("band --bike benchmark --json").out, band_json(d, ws) + "\n");
+  EXPECT_EQ(run("eig --bike benchmark --speed 5 --json").out, eigenvalues_json(d, 5, ws) + "\n");
+  EXPECT_EQ(run("matrices --bike benchmark --json").out, matrices_json(d, ws) + "\n");
+  const std::vector<double> speeds = {0, 0.5, 1};
+  EXPECT_EQ(run("sweep --bike benchmark --from 0 --to 1 --step 0.5 --json").out, sweep_json(d, speeds, ws) + "\n");
+}
+
+TEST(Cli, BandCsvHoldsTheCriticalSpeedsAndTheirSensitivities) {
+  const CliRun r = run("band --bike benchmark --csv");
+  ASSERT_EQ(r.status, 0);
+  std::istringstream in(r.out);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 2 + Params::kCount) << r.out;
+  EXPECT_EQ(lines[0], "quantity,weave_speed,capsize_speed");
+  const auto j = nlohmann::json::parse(run("band --bike benchmark --json").out);
+  EXPECT_EQ(lines[1], "speed," + format_number(j["weave_speed"].get<double>()) + "," +
+                          format_number(j["capsize_speed"].get<double>()));
+  EXPECT_EQ(lines[3], "d/dc," + format_number(j["sensitivities"]["weave_speed"]["c"].get<double>()) + "," +
+                          format_number(j["sensitivities"]["capsize_speed"]["c"].get<double>()));
+  // No upper limit: an empty cell.
+  const CliRun yellow = run("band --bike yellowrev --csv");
+  ASSERT_EQ(yellow.status, 0);
+  EXPECT_NE(yellow.out.find("\nspeed,3.7592036310992"), std::string::npos) << yellow.out;
+  const std::string speed_row = yellow.out.substr(yellow.out.find("\nspeed,") + 1);
+  EXPECT_EQ(speed_row.substr(speed_row.find('\n') - 1, 1), ",") << yellow.out;
+}
+
+TEST(Cli, TablesAsCsv) {
+  const CliRun eig = run("eig --bike benchmark --speed 5 --csv");
+  ASSERT_EQ(eig.status, 0);
+  EXPECT_EQ(eig.out.rfind("mode,re,im,abs_lean,abs_steer\nweave,-0.775341882195844,", 0), 0u) << eig.out;
+  const CliRun m = run("matrices --bike benchmark --csv");
+  ASSERT_EQ(m.status, 0);
+  EXPECT_NE(m.out.find("\nM,80.81722,"), std::string::npos) << m.out;
+  EXPECT_NE(m.out.find("\ng,9.81,,,\n"), std::string::npos) << m.out;
+  const CliRun p = run("presets --csv");
+  ASSERT_EQ(p.status, 0);
+  EXPECT_EQ(p.out.rfind("name,parametrisation,description\n", 0), 0u) << p.out;
+  EXPECT_NE(p.out.find("\nbenchmark,benchmark,\"Meijaard"), std::string::npos) << p.out;  // quoted: it has commas
+}
+
+TEST(Cli, SweepOfMoreThanTheLimitIsRefused) {
+  // 0, 0.001, ..., 20: 20,001 speeds, one more than limits::kMaxSweepSpeeds.
+  const CliRun r = run("sweep --bike benchmark --from 0 --to 20 --step 0.001 --json", true);
+  EXPECT_EQ(r.status, 3);
+  EXPECT_NE(r.out.find("--step = 0.001: gives 20001 speeds; at most 20000 speeds per sweep"), std::string::npos)
+      << r.out.substr(0, 500);
+  // 20,000 are fine.
+  const CliRun ok = run("sweep --bike benchmark --from 0 --to 19.999 --step 0.001 --csv");
+  EXPECT_EQ(ok.status, 0);
+  EXPECT_EQ(std::count(ok.out.begin(), ok.out.end(), '\n'), 20001);
+}
+
+TEST(Cli, BicycleFilesThroughTheBoundary) {
+  const std::string dir = testing::TempDir();
+  const std::string over = dir + "/cli_overrides.json";
+  std::ofstream(over) << R"({"preset": "benchmark", "overrides": {"zB": 0.2}})";
+  const CliRun bad = run("band --bike " + over, true);
+  EXPECT_EQ(bad.status, 3);
+  EXPECT_NE(bad.out.find(over + ": overrides.zB = 0.2: mass centre must be above the ground"), std::string::npos)
+      << bad.out;
+
+  const std::string broken = dir + "/cli_broken.json";
+  std::ofstream(broken) << R"({"preset": "benchmark",)";
+  const CliRun syntax = run("band --bike " + broken, true);
+  EXPECT_EQ(syntax.status, 3);
+  EXPECT_NE(syntax.out.find(broken + ": not valid JSON"), std::string::npos) << syntax.out;
+
+  const std::string big = dir + "/cli_big.json";
+  std::ofstream(big) << std::string(limits::kMaxInputBytes + 1, ' ');
+  const CliRun large = run("band --bike " + big, true);
+  EXPECT_EQ(large.status, 3);
+  EXPECT_NE(large.out.find("at most " + std::to_string(limits::kMaxInputBytes) + " bytes"), std::string::npos)
+      << large.out;
+
+  // A file without a name is named after its path.
+  const std::string plain = dir + "/cli_plain.json";
+  std::ofstream(plain) << test::reference()["parameters"].dump();
+  const CliRun ok = run("band --bike " + plain);
+  EXPECT_EQ(ok.status, 0);
+  EXPECT_EQ(ok.out.rfind(plain + " (closed-form): self-stable from 4.2924 to 6.0243 m/s\n", 0), 0u) << ok.out;
+  // A preset with overrides keeps the preset's name.
+  const std::string changed = dir + "/cli_changed.json";
+  std::ofstream(changed) << R"({"preset": "benchmark", "overrides": {"c": 0.1}})";
+  EXPECT_EQ(run("band --bike " + changed).out.rfind("benchmark (closed-form): self-stable from", 0), 0u);
 }
 
 }  // namespace
