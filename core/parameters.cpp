@@ -78,43 +78,16 @@ class Checker {
     if (!(get(f) < 0)) fail(f, "mass centre must be above the ground: z < 0 (z points down)");
   }
 
-  // A rigid body's inertia [[Ixx,0,Ixz],[0,Iyy,0],[Ixz,0,Izz]] about its mass centre.
+  NamedValue named(std::size_t i) const { return {kParamNames[i], p_[i]}; }
+
   void rigid_body(std::string_view body, std::size_t xx, std::size_t yy, std::size_t zz, std::size_t xz) {
-    const double Ixx = get(xx), Iyy = get(yy), Izz = get(zz), Ixz = get(xz);
-    // Principal moments: Iyy and the eigenvalues of the x-z block.
-    const double mean = 0.5 * (Ixx + Izz);
-    const double radius = std::hypot(0.5 * (Ixx - Izz), Ixz);
-    const double I1 = mean - radius, I3 = mean + radius;
-    const double det_xz = Ixx * Izz - Ixz * Ixz;
-    auto tensor = [&] { return std::string(body) + " inertia tensor"; };
-    for (const std::size_t i : {xx, yy, zz})
-      if (!(get(i) > 0)) fail(i, tensor() + " must be positive definite: " + name(i) + " > 0");
-    if (!(Ixx > 0 && Iyy > 0 && Izz > 0)) return;
-    if (!(det_xz > 0)) {
-      fail(xz, tensor() + " must be positive definite: " + name(xx) + "*" + name(zz) + " - " + name(xz) +
-                   "^2 > 0 (it is " + format_number(det_xz) + ")");
-      return;
-    }
-    const std::array<double, 3> I = {I1, Iyy, I3};
-    const double sum = I[0] + I[1] + I[2];
-    const double largest = *std::max_element(I.begin(), I.end());
-    if (largest > (sum - largest) * (1 + kEqualitySlack)) {
-      const std::size_t field = (largest == Iyy) ? yy : (Ixx >= Izz ? xx : zz);
-      fail(field, "principal moments of the " + tensor() + " (" + format_number(I1) + ", " + format_number(Iyy) + ", " +
-                      format_number(I3) +
-                      ") break the triangle inequality: the largest must not exceed the sum of the other two");
-    }
+    check_rigid_body(body, named(xx), named(yy), named(zz), named(xz), errors_);
   }
 
   void wheel(std::string_view wheel_name, std::size_t r, std::size_t xx, std::size_t yy) {
     non_negative(r);
-    non_negative(xx);
-    non_negative(yy);
-    const double Ixx = get(xx), Iyy = get(yy);
-    if (Ixx >= 0 && Iyy >= 0 && Iyy > 2 * Ixx * (1 + kEqualitySlack))
-      fail(yy, std::string(wheel_name) + " spin inertia must not exceed twice its diametral inertia: " + name(yy) +
-                   " <= 2*" + name(xx) + " = " + format_number(2 * Ixx));
-    if (get(r) == 0 && Iyy != 0)
+    check_wheel_inertia(wheel_name, named(xx), named(yy), errors_);
+    if (get(r) == 0 && get(yy) != 0)
       fail(yy, std::string(wheel_name) + " of zero radius must have zero spin inertia (" + name(r) + " = 0 needs " +
                    name(yy) + " = 0)");
   }
@@ -159,7 +132,47 @@ std::string join(const std::vector<FieldError>& errors) {
   return out;
 }
 
+void fail(std::vector<FieldError>& errors, NamedValue f, std::string message) {
+  errors.push_back({std::string(f.name), format_number(f.value), std::move(message)});
+}
+
 }  // namespace
+
+void check_rigid_body(std::string_view body, NamedValue xx, NamedValue yy, NamedValue zz, NamedValue xz,
+                      std::vector<FieldError>& errors) {
+  const double Ixx = xx.value, Iyy = yy.value, Izz = zz.value, Ixz = xz.value;
+  auto tensor = [&] { return std::string(body) + " inertia tensor"; };
+  for (const NamedValue& f : {xx, yy, zz})
+    if (!(f.value > 0)) fail(errors, f, tensor() + " must be positive definite: " + std::string(f.name) + " > 0");
+  if (!(Ixx > 0 && Iyy > 0 && Izz > 0)) return;
+  const double det_xz = Ixx * Izz - Ixz * Ixz;
+  if (!(det_xz > 0)) {
+    fail(errors, xz,
+         tensor() + " must be positive definite: " + std::string(xx.name) + "*" + std::string(zz.name) + " - " +
+             std::string(xz.name) + "^2 > 0 (it is " + format_number(det_xz) + ")");
+    return;
+  }
+  // Principal moments: Iyy and the eigenvalues of the x-z block (mean -+ radius of Mohr's circle).
+  const double mean = 0.5 * (Ixx + Izz), radius = std::hypot(0.5 * (Ixx - Izz), Ixz);
+  const std::array<double, 3> I = {mean - radius, Iyy, mean + radius};
+  const double largest = *std::max_element(I.begin(), I.end());
+  if (largest > (I[0] + I[1] + I[2] - largest) * (1 + kEqualitySlack)) {
+    const NamedValue& field = (largest == Iyy) ? yy : (Ixx >= Izz ? xx : zz);
+    fail(errors, field,
+         "principal moments of the " + tensor() + " (" + format_number(I[0]) + ", " + format_number(I[1]) + ", " +
+             format_number(I[2]) +
+             ") break the triangle inequality: the largest must not exceed the sum of the other two");
+  }
+}
+
+void check_wheel_inertia(std::string_view wheel, NamedValue xx, NamedValue yy, std::vector<FieldError>& errors) {
+  for (const NamedValue& f : {xx, yy})
+    if (!(f.value >= 0)) fail(errors, f, "must be >= 0");
+  if (xx.value >= 0 && yy.value >= 0 && yy.value > 2 * xx.value * (1 + kEqualitySlack))
+    fail(errors, yy,
+         std::string(wheel) + " spin inertia must not exceed twice its diametral inertia: " + std::string(yy.name) +
+             " <= 2*" + std::string(xx.name) + " = " + format_number(2 * xx.value));
+}
 
 std::optional<std::size_t> param_index(std::string_view name) {
   if (name == "lambda") name = "lam";

@@ -119,6 +119,18 @@ class FieldErrors {
 // inertia (a skate: no gyroscopic term, no division by zero).
 std::vector<FieldError> check(const Params& p);
 
+// The rules every parametrisation shares, appended to `errors` (messages built only on failure).
+struct NamedValue {
+  std::string_view name;
+  double value;
+};
+// A rigid body's inertia [[Ixx,0,Ixz],[0,Iyy,0],[Ixz,0,Izz]] about its mass centre: positive
+// definite, principal moments obeying the triangle inequality. `body` names it in messages.
+void check_rigid_body(std::string_view body, NamedValue xx, NamedValue yy, NamedValue zz, NamedValue xz,
+                      std::vector<FieldError>& errors);
+// An axisymmetric wheel: diametral and spin inertia >= 0, spin <= 2 diametral.
+void check_wheel_inertia(std::string_view wheel, NamedValue xx, NamedValue yy, std::vector<FieldError>& errors);
+
 // check(), throwing ValidationError when anything is broken.
 void validate(const Params& p);
 

@@ -17,9 +17,6 @@ double& SevillaParams::operator[](std::size_t i) {
 
 namespace {
 
-// Same slack as the benchmark rules for the equalities thin shapes reach (a disc: Iyy = 2 Ixx).
-constexpr double kEqualitySlack = 1e-12;
-
 class Checker {
  public:
   explicit Checker(const SevillaParams& s) : s_(s) {}
@@ -38,42 +35,15 @@ class Checker {
     if (!(get(f) >= 0)) fail(f, get(f), "must be >= 0");
   }
 
-  // [[Ixx,0,Ixz],[0,Iyy,0],[Ixz,0,Izz]] about the mass centre.
+  NamedValue named(std::string_view name) const { return {name, get(name)}; }
+
+  // The rules every parametrisation shares (core/parameters.h).
   void rigid_body(std::string_view body, std::string_view xx, std::string_view yy, std::string_view zz,
                   std::string_view xz) {
-    const double Ixx = get(xx), Iyy = get(yy), Izz = get(zz), Ixz = get(xz);
-    const std::string tensor = std::string(body) + " inertia tensor";
-    if (!(Ixx > 0)) fail(xx, Ixx, tensor + " must be positive definite: " + std::string(xx) + " > 0");
-    if (!(Iyy > 0)) fail(yy, Iyy, tensor + " must be positive definite: " + std::string(yy) + " > 0");
-    if (!(Izz > 0)) fail(zz, Izz, tensor + " must be positive definite: " + std::string(zz) + " > 0");
-    if (!(Ixx > 0 && Iyy > 0 && Izz > 0)) return;
-    const double det_xz = Ixx * Izz - Ixz * Ixz;
-    if (!(det_xz > 0)) {
-      fail(xz, Ixz,
-           tensor + " must be positive definite: " + std::string(xx) + "*" + std::string(zz) + " - " + std::string(xz) +
-               "^2 > 0 (it is " + format_number(det_xz) + ")");
-      return;
-    }
-    const double mean = 0.5 * (Ixx + Izz), radius = std::hypot(0.5 * (Ixx - Izz), Ixz);
-    const std::array<double, 3> I = {mean - radius, Iyy, mean + radius};
-    const double largest = *std::max_element(I.begin(), I.end());
-    if (largest > (I[0] + I[1] + I[2] - largest) * (1 + kEqualitySlack)) {
-      const std::string_view field = (largest == Iyy) ? yy : (Ixx >= Izz ? xx : zz);
-      fail(field, get(field),
-           "principal moments of the " + tensor + " (" + format_number(I[0]) + ", " + format_number(I[1]) + ", " +
-               format_number(I[2]) +
-               ") break the triangle inequality: the largest must not exceed the sum of the other two");
-    }
+    check_rigid_body(body, named(xx), named(yy), named(zz), named(xz), errors_);
   }
-
   void wheel(std::string_view name, std::string_view xx, std::string_view yy) {
-    non_negative(xx);
-    non_negative(yy);
-    const double Ixx = get(xx), Iyy = get(yy);
-    if (Ixx >= 0 && Iyy >= 0 && Iyy > 2 * Ixx * (1 + kEqualitySlack))
-      fail(yy, Iyy,
-           std::string(name) + " spin inertia must not exceed twice its diametral inertia: " + std::string(yy) +
-               " <= 2*" + std::string(xx) + " = " + format_number(2 * Ixx));
+    check_wheel_inertia(name, named(xx), named(yy), errors_);
   }
 
   // Rules that need the equilibrium pitch; only run when every field rule holds.
