@@ -10,3 +10,6 @@ add_dependencies(server_test bikestab)  # runs the CLI and `bikestab serve`
 bikestab_add_test(studies_test SOURCES studies_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
 add_dependencies(studies_test bikestab)  # runs `bikestab study` and `bikestab serve`
 target_compile_definitions(studies_test PRIVATE BIKESTAB_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples/studies")
+# The one input boundary through the CLI, the API and study specs.
+bikestab_add_test(boundary_test SOURCES boundary_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
+add_dependencies(boundary_test bikestab)
