@@ -12,6 +12,8 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <bit>
+#include <charconv>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -22,9 +24,16 @@
 #include <sstream>
 #include <thread>
 
-#include "core/engine.h"
+#include "core/design_key.h"
+#include "core/input.h"
+#include "core/json_writer.h"
+#include "core/limits.h"
+#include "core/modes.h"
+#include "core/pipeline.h"
 #include "core/presets.h"
 #include "core/results_json.h"
+#include "core/stability.h"
+#include "core/sweep.h"
 #include "server/api.h"
 #include "server/server.h"
 #include "store/database.h"
@@ -117,22 +126,90 @@ std::string number_text(const std::string& doc, const std::string& field) {
   return text.empty() ? "(absent)" : text;
 }
 
-std::string fresh(const std::string& kind, const std::string& preset) {
-  Bike b;
-  const Preset* p = find_preset(preset);
-  b.params = p->params;
-  const Canonical m = linearise(b, Model::closed_form);
+// The convention every result but the matrices states (core/results_json.h); the matrices state
+// their equation too, beginning "benchmark: M q'' + ".
+constexpr const char* kConvention =
+    "benchmark: q = [lean phi, steer delta] as in Meijaard et al. 2007 (x forward, z down)";
+
+const Params& benchmark_params() {
+  return test::preset("benchmark");
+}
+
+// The design of a bicycle given as the API takes it, read through the input boundary.
+Design design_of(const json& bicycle, Model model = Model::closed_form) {
+  return Design{parse_bicycle(bicycle, "bicycle"), model};
+}
+
+// The linearisation computed afresh: no store, no memo.
+Canonical fresh_linearisation(const Design& d) {
+  Workspace none;
+  return linearise(d, none);
+}
+
+// An engine result as the API tags it: its model, its parametrisation and the convention.
+json tagged(json j, Model model) {
+  j["model"] = std::string(model_name(model));
+  j["parametrisation"] = "benchmark";
+  if (!j.contains("convention")) j["convention"] = kConvention;
+  return j;
+}
+
+// The band (with its sensitivities) or the matrices of a benchmark bicycle, computed afresh from
+// the engine's stages, as the API serves them.
+std::string fresh_for(const std::string& kind, const json& bicycle, Model model) {
+  const Design d = design_of(bicycle, model);
+  const Canonical m = fresh_linearisation(d);
   json j;
   if (kind == "band") {
     const Band band = stability_band(m);
-    const Sensitivities s = band_sensitivities(b.params, band);
+    const Sensitivities s = band_sensitivities(*d.bicycle.benchmark(), band);
     j = to_json(band, &s);
   } else {
     j = to_json(m);
   }
-  j["model"] = "closed-form";
-  j["parametrisation"] = "benchmark";
-  return j.dump();
+  return tagged(std::move(j), model).dump();
+}
+
+std::string fresh(const std::string& kind, const std::string& preset, Model model = Model::closed_form) {
+  return fresh_for(kind, json{{"preset", preset}}, model);
+}
+
+// The value the pipeline stores for a linearisation (core/pipeline.cpp): the 17 numbers of M,
+// C1, K0, K2 (row-major) and g, each in its shortest round-trip form, separated by spaces.
+std::string linearisation_text(const Canonical& m) {
+  std::string out;
+  for (const Mat2<double>* A : {&m.M, &m.C1, &m.K0, &m.K2})
+    for (int i = 0; i < 4; ++i) {
+      append_shortest(out, (*A)(i / 2, i % 2));
+      out += ' ';
+    }
+  append_shortest(out, m.g);
+  return out;
+}
+
+// The 17 numbers of a stored linearisation, read back; fewer when the text is not 17 numbers.
+std::vector<double> numbers_of(const std::string& text) {
+  std::vector<double> out;
+  const char* at = text.data();
+  const char* end = at + text.size();
+  while (at < end) {
+    double x = 0;
+    const auto r = std::from_chars(at, end, x);
+    if (r.ec != std::errc()) return {};
+    out.push_back(x);
+    at = r.ptr;
+    if (at < end && *at == ' ') ++at;
+  }
+  return out;
+}
+
+// The 17 numbers of a linearisation in the order they are stored.
+std::vector<double> numbers_of(const Canonical& m) {
+  std::vector<double> out;
+  for (const Mat2<double>* A : {&m.M, &m.C1, &m.K0, &m.K2})
+    for (int i = 0; i < 4; ++i) out.push_back((*A)(i / 2, i % 2));
+  out.push_back(m.g);
+  return out;
 }
 
 json benchmark_design(double c) {
@@ -216,10 +293,10 @@ class ServerTest : public ::testing::Test {
 TEST_F(ServerTest, Health) {
   auto r = client->Get("/api/v1/health");
   ASSERT_TRUE(json_answer(r));
-  EXPECT_EQ(r->get_header_value("X-Bikestab-Engine"), store::engine_version());
+  EXPECT_EQ(r->get_header_value("X-Bikestab-Engine"), engine_version());
   const json j = json::parse(r->body);
   EXPECT_EQ(j.at("status"), "ok");
-  EXPECT_EQ(j.at("engine"), store::engine_version());
+  EXPECT_EQ(j.at("engine"), engine_version());
   EXPECT_EQ(j.at("schema_version"), store::latest_schema_version());
 }
 
@@ -231,7 +308,7 @@ TEST_F(ServerTest, BicyclesListsEveryPreset) {
   for (std::size_t i = 0; i < list.size(); ++i) {
     EXPECT_EQ(list[i].at("name"), presets()[i].name);
     EXPECT_EQ(list[i].at("description"), presets()[i].description);
-    EXPECT_EQ(list[i].at("parametrisation"), presets()[i].parametrisation);
+    EXPECT_EQ(list[i].at("parametrisation"), std::string(parametrisation_name(presets()[i].bicycle.parametrisation())));
   }
 }
 
@@ -241,7 +318,7 @@ TEST_F(ServerTest, OneBicycleAndItsParameters) {
   const json j = json::parse(r->body);
   EXPECT_EQ(j.at("name"), "benchmark");
   EXPECT_EQ(j.at("parametrisation"), "benchmark");
-  EXPECT_EQ(j.at("parameters"), params_to_json(find_preset("benchmark")->params));
+  EXPECT_EQ(j.at("parameters"), params_to_json(find_preset("benchmark")->bicycle.params));
 
   const json p = expect_problem(client->Get("/api/v1/bicycles/no-such-bike"), 404, "not-found");
   EXPECT_NE(p.at("detail").get<std::string>().find("no-such-bike"), std::string::npos);
@@ -253,9 +330,7 @@ TEST_F(ServerTest, EigenvaluesEqualTheEngine) {
                 json{{"bicycle", {{"preset", "benchmark"}}}, {"speed", 5.0}, {"model", "closed-form"}});
   ASSERT_TRUE(json_answer(r));
   EXPECT_FALSE(r->has_header("X-Bikestab-Cache"));  // computed every time, never cached
-  json expected = to_json(eigen_at(canonical_matrices(find_preset("benchmark")->params), 5.0));
-  expected["model"] = "closed-form";
-  expected["parametrisation"] = "benchmark";
+  const json expected = tagged(to_json(eigen_at(canonical_matrices(benchmark_params()), 5.0)), Model::closed_form);
   EXPECT_EQ(r->body, expected.dump());
   const json j = json::parse(r->body);
   EXPECT_EQ(j.at("speed"), 5.0);
@@ -271,16 +346,14 @@ TEST_F(ServerTest, EigenvaluesEqualTheEngine) {
 TEST_F(ServerTest, EigenvaluesOfManyDesignsInTurnEqualTheEngine) {
   std::vector<std::string> names;
   for (const auto& p : presets())
-    if (p.parametrisation == "benchmark") names.push_back(p.name);
+    if (p.bicycle.parametrisation() == Parametrisation::benchmark) names.push_back(p.name);
   ASSERT_GT(names.size(), 8u);
   for (int round = 0; round < 2; ++round)
     for (const auto& name : names)
       for (const double v : {0.5, 4.0, 9.0}) {
         auto r = post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", name}}}, {"speed", v}});
         ASSERT_TRUE(json_answer(r)) << name;
-        json expected = to_json(eigen_at(canonical_matrices(find_preset(name)->params), v));
-        expected["model"] = "closed-form";
-        expected["parametrisation"] = "benchmark";
+        const json expected = tagged(to_json(eigen_at(canonical_matrices(test::preset(name)), v)), Model::closed_form);
         EXPECT_EQ(json::parse(r->body), expected) << name << " at " << v;
       }
 }
@@ -290,9 +363,7 @@ TEST_F(ServerTest, SweepOverARangeAndAnArray) {
   auto r = post("/api/v1/sweep", range);
   ASSERT_TRUE(json_answer(r, "miss"));
   const std::vector<double> speeds = speed_range(0, 10, 0.5);
-  json expected = to_json(sweep(canonical_matrices(find_preset("benchmark")->params), speeds));
-  expected["model"] = "closed-form";
-  expected["parametrisation"] = "benchmark";
+  const json expected = tagged(to_json(sweep(canonical_matrices(benchmark_params()), speeds)), Model::closed_form);
   EXPECT_EQ(r->body, expected.dump());
   const json j = json::parse(r->body);
   EXPECT_EQ(j.at("speeds").size(), 21u);
@@ -310,26 +381,39 @@ TEST_F(ServerTest, SweepOverARangeAndAnArray) {
   EXPECT_EQ(arr->body, r->body);
 }
 
+// The cache keeps a multibody design's linearisation (core/pipeline.h): its band says "miss"
+// when the linearisation was computed and stored, "hit" when it came from the cache. The
+// closed-form band is computed every time and says nothing about the cache.
 TEST_F(ServerTest, BandIsCachedAndEqualsAFreshComputation) {
-  const json req = {{"bicycle", {{"preset", "benchmark"}}}};
+  const json req = {{"bicycle", {{"preset", "benchmark"}}}, {"model", "multibody"}};
   auto miss = post("/api/v1/band", req);
   ASSERT_TRUE(json_answer(miss, "miss"));
-  EXPECT_EQ(miss->body, fresh("band", "benchmark"));
+  EXPECT_EQ(miss->body, fresh("band", "benchmark", Model::multibody));
   const json j = json::parse(miss->body);
   for (const char* k : {"weave_speed", "capsize_speed", "stable_intervals", "sensitivities", "crossings"})
     EXPECT_TRUE(j.contains(k)) << k;
   ASSERT_EQ(j.at("stable_intervals").size(), 1u);
   EXPECT_EQ(j.at("sensitivities").at("weave_speed").size(), Params::kCount);
+  EXPECT_EQ(j.at("model"), "multibody");
+  EXPECT_EQ(j.at("convention"), kConvention);
 
   auto hit = post("/api/v1/band", req);
   ASSERT_TRUE(json_answer(hit, "hit"));
   EXPECT_EQ(hit->body, miss->body);
 
   // The same bicycle spelt out as 26 numbers is the same cache entry.
-  auto spelt =
-      post("/api/v1/band", json{{"bicycle", {{"parameters", params_to_json(find_preset("benchmark")->params)}}}});
+  auto spelt = post("/api/v1/band",
+                    json{{"bicycle", {{"parameters", params_to_json(benchmark_params())}}}, {"model", "multibody"}});
   ASSERT_TRUE(json_answer(spelt, "hit"));
   EXPECT_EQ(spelt->body, miss->body);
+
+  // The closed-form band of the same bicycle is not cached: no X-Bikestab-Cache, however often.
+  for (int i = 0; i < 2; ++i) {
+    auto closed = post("/api/v1/band", json{{"bicycle", {{"preset", "benchmark"}}}});
+    ASSERT_TRUE(json_answer(closed));
+    EXPECT_FALSE(closed->has_header("X-Bikestab-Cache")) << closed->get_header_value("X-Bikestab-Cache");
+    EXPECT_EQ(closed->body, fresh("band", "benchmark"));
+  }
 
   // A committed entry (after a restart of the cache) is still equal to a fresh computation.
   client.reset();
@@ -343,7 +427,7 @@ TEST_F(ServerTest, BandIsCachedAndEqualsAFreshComputation) {
   client = std::make_unique<httplib::Client>("127.0.0.1", server->port());
   auto after = post("/api/v1/band", req);
   ASSERT_TRUE(json_answer(after, "hit"));
-  EXPECT_EQ(after->body, fresh("band", "benchmark"));
+  EXPECT_EQ(after->body, fresh("band", "benchmark", Model::multibody));
 }
 
 TEST_F(ServerTest, BenchmarkBandEqualsTheCliToTheLastDigit) {
@@ -361,27 +445,60 @@ TEST_F(ServerTest, BenchmarkBandEqualsTheCliToTheLastDigit) {
   for (const auto& [key, value] : api.items()) EXPECT_EQ(value, printed.at(key)) << key;
 }
 
+// The matrices of a multibody design are its cached linearisation; the closed form's are
+// computed every time.
 TEST_F(ServerTest, MatricesAreCachedAndEqualTheEngine) {
-  const json req = {{"bicycle", {{"preset", "benchmark"}}}};
+  const json req = {{"bicycle", {{"preset", "benchmark"}}}, {"model", "multibody"}};
   auto r = post("/api/v1/matrices", req);
   ASSERT_TRUE(json_answer(r, "miss"));
-  EXPECT_EQ(r->body, fresh("matrices", "benchmark"));
+  EXPECT_EQ(r->body, fresh("matrices", "benchmark", Model::multibody));
   auto hit = post("/api/v1/matrices", req);
   ASSERT_TRUE(json_answer(hit, "hit"));
   EXPECT_EQ(hit->body, r->body);
   const json j = json::parse(r->body);
   for (const char* k : {"M", "C1", "K0", "K2"}) EXPECT_EQ(j.at(k).size(), 2u) << k;
-  // Cache entries are per result kind: the band of this bicycle is not there yet.
-  EXPECT_TRUE(json_answer(post("/api/v1/band", req), "miss"));
+  EXPECT_EQ(j.at("model"), "multibody");
+  EXPECT_EQ(j.at("convention").get<std::string>().rfind("benchmark: M q'' + ", 0), 0u) << j.at("convention");
+
+  const json closed = {{"bicycle", {{"preset", "benchmark"}}}};
+  auto c = post("/api/v1/matrices", closed);
+  ASSERT_TRUE(json_answer(c));
+  EXPECT_FALSE(c->has_header("X-Bikestab-Cache")) << c->get_header_value("X-Bikestab-Cache");
+  EXPECT_EQ(c->body, fresh("matrices", "benchmark"));
+  EXPECT_EQ(json::parse(c->body).at("convention"), j.at("convention"));
+
+  // The band of this multibody bicycle reuses its cached linearisation ...
+  auto band = post("/api/v1/band", req);
+  ASSERT_TRUE(json_answer(band, "hit"));
+  EXPECT_EQ(band->body, fresh("band", "benchmark", Model::multibody));
+  // ... but cache entries are per result kind: its sweep is not there yet.
+  const json sweep_req = {{"bicycle", {{"preset", "benchmark"}}}, {"model", "multibody"}, {"speeds", {1.0, 5.0}}};
+  EXPECT_TRUE(json_answer(post("/api/v1/sweep", sweep_req), "miss"));
+  EXPECT_TRUE(json_answer(post("/api/v1/sweep", sweep_req), "hit"));
 }
 
+// The model is part of every key: the multibody design is never served the closed form's entry.
 TEST_F(ServerTest, ModelIsPartOfTheKey) {
   const json closed = {{"bicycle", {{"preset", "benchmark"}}}, {"model", "closed-form"}};
   const json multi = {{"bicycle", {{"preset", "benchmark"}}}, {"model", "multibody"}};
-  EXPECT_TRUE(json_answer(post("/api/v1/matrices", closed), "miss"));
+  auto a = post("/api/v1/matrices", closed);
+  ASSERT_TRUE(json_answer(a));
+  EXPECT_FALSE(a->has_header("X-Bikestab-Cache"));  // the closed form is not cached
+  EXPECT_EQ(json::parse(a->body).at("model"), "closed-form");
   auto b = post("/api/v1/matrices", multi);
   ASSERT_TRUE(json_answer(b, "miss"));
   EXPECT_EQ(json::parse(b->body).at("model"), "multibody");
+
+  // Sweeps are cached for both models, each under its own key.
+  json closed_sweep = closed, multi_sweep = multi;
+  closed_sweep["speeds"] = multi_sweep["speeds"] = {{"from", 0}, {"to", 10}, {"step", 1}};
+  EXPECT_TRUE(json_answer(post("/api/v1/sweep", closed_sweep), "miss"));
+  auto ms = post("/api/v1/sweep", multi_sweep);
+  ASSERT_TRUE(json_answer(ms, "miss"));
+  EXPECT_EQ(json::parse(ms->body).at("model"), "multibody");
+  auto cs = post("/api/v1/sweep", closed_sweep);
+  ASSERT_TRUE(json_answer(cs, "hit"));
+  EXPECT_EQ(json::parse(cs->body).at("model"), "closed-form");
 }
 
 TEST_F(ServerTest, OpenApiDocumentsEveryRoute) {
@@ -507,7 +624,10 @@ TEST(ServerWeb, ServesTheBuiltWebAssets) {
 
 TEST_F(ServerTest, OneLogLinePerRequest) {
   ASSERT_TRUE(client->Get("/api/v1/health"));
-  ASSERT_TRUE(post("/api/v1/band", json{{"bicycle", {{"preset", "benchmark"}}}}));
+  // A multibody band, whose linearisation the cache keeps, and closed-form eigenvalues, which it
+  // does not (core/pipeline.h).
+  ASSERT_TRUE(post("/api/v1/band", json{{"bicycle", {{"preset", "benchmark"}}}, {"model", "multibody"}}));
+  ASSERT_TRUE(post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", "benchmark"}}}, {"speed", 5.0}}));
   ASSERT_TRUE(client->Get("/nowhere"));
   // Request lines (events such as a studies queue have no "method"), found by path: each is
   // written once its response is sent, not necessarily in order.
@@ -518,12 +638,12 @@ TEST_F(ServerTest, OneLogLinePerRequest) {
       if (json j = json::parse(line); j.contains("method")) lines.push_back(std::move(j));
     return lines;
   };
-  ASSERT_TRUE(eventually([&] { return requests().size() >= 3; }));
+  ASSERT_TRUE(eventually([&] { return requests().size() >= 4; }));
   const auto lines = requests();
-  ASSERT_EQ(lines.size(), 3u);  // one per request, no more
+  ASSERT_EQ(lines.size(), 4u);  // one per request, no more
   std::map<std::string, json> by_path;
   for (const auto& j : lines) by_path[j.at("path")] = j;
-  ASSERT_EQ(by_path.size(), 3u);
+  ASSERT_EQ(by_path.size(), 4u);
   const json& health = by_path["/api/v1/health"];
   EXPECT_EQ(health.at("method"), "GET");
   EXPECT_EQ(health.at("status"), 200);
@@ -534,6 +654,9 @@ TEST_F(ServerTest, OneLogLinePerRequest) {
   EXPECT_EQ(band.at("status"), 200);
   EXPECT_EQ(band.at("cache"), "miss");
   EXPECT_TRUE(band.at("duration_ms").is_number());
+  const json& eigen = by_path["/api/v1/eigenvalues"];
+  EXPECT_EQ(eigen.at("status"), 200);
+  EXPECT_FALSE(eigen.contains("cache")) << eigen.dump();  // not a cached result
   EXPECT_EQ(by_path["/nowhere"].at("status"), 404);
 }
 
@@ -550,6 +673,21 @@ TEST_F(ServerTest, MalformedJsonIs400) {
   const std::string deep = std::string(10000, '[') + std::string(10000, ']');
   auto d = expect_problem(post("/api/v1/band", deep), 400, "malformed-json");
   EXPECT_NE(d.at("detail").get<std::string>().find("nested deeper than 32"), std::string::npos);
+}
+
+// A key given twice is not a choice between two values: 400, naming the key.
+TEST_F(ServerTest, DuplicateKeysAre400NamingTheKey) {
+  auto p = expect_problem(
+      post("/api/v1/band", std::string(R"({"bicycle": {"preset": "benchmark"}, "bicycle": {"preset": "benchmark"}})")),
+      400, "malformed-json");
+  EXPECT_EQ(p.at("detail"), "the key 'bicycle' is given twice; each key of an object may appear once") << p.dump();
+  // Also a key within a bicycle, named by its path; also when both values are the same.
+  auto nested = expect_problem(
+      post("/api/v1/band", std::string(R"({"bicycle": {"preset": "benchmark", "overrides": {"c": 0.08, "c": 0.08}}})")),
+      400, "malformed-json");
+  EXPECT_NE(nested.at("detail").get<std::string>().find("'bicycle.overrides.c' is given twice"), std::string::npos)
+      << nested.dump();
+  EXPECT_EQ(client->Get("/api/v1/health")->status, 200);
 }
 
 TEST_F(ServerTest, WrongTypesNameTheField) {
@@ -569,7 +707,7 @@ TEST_F(ServerTest, WrongTypesNameTheField) {
 TEST_F(ServerTest, UnknownAndMissingFieldsAreNamed) {
   auto p = expect_invalid(
       post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", "benchmark"}}}, {"speed", 5}, {"sped", 5}}), {"sped"});
-  EXPECT_NE(p["errors"][0]["message"].get<std::string>().find("unknown field"), std::string::npos);
+  EXPECT_EQ(p["errors"][0]["message"], "unknown field (allowed: bicycle, speed, model)");
   expect_invalid(post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", "benchmark"}}}}), {"speed"});
   expect_invalid(post("/api/v1/band", json::object()), {"bicycle"});
   expect_invalid(post("/api/v1/band", json{{"bicycle", {{"preset", "benchmark"}, {"overrides", {{"wheelbase", 1}}}}}}),
@@ -607,7 +745,7 @@ TEST_F(ServerTest, UnrealisableBicyclesAreRefusedWithTheRule) {
                      {"bicycle.overrides.mB"});
   EXPECT_EQ(p["errors"][0]["value"], "0");
   EXPECT_EQ(p["errors"][0]["message"], "must be > 0");
-  json params = params_to_json(find_preset("benchmark")->params);
+  json params = params_to_json(benchmark_params());
   params["zB"] = 0.5;  // mass centre below the ground
   params.erase("IFyy");
   expect_invalid(post("/api/v1/matrices", json{{"bicycle", {{"parameters", params}}}}), {"bicycle.parameters.IFyy"});
@@ -624,8 +762,10 @@ TEST_F(ServerTest, OutOfRangeSpeedsAreRefused) {
   auto p = expect_invalid(post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", "benchmark"}}}, {"speed", -0.5}}),
                           {"speed"});
   EXPECT_EQ(p["errors"][0]["value"], "-0.5");
-  expect_invalid(post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", "benchmark"}}}, {"speed", kMaxSpeed * 1.5}}),
-                 {"speed"});
+  EXPECT_EQ(p["errors"][0]["message"], "speed must be a finite number of m/s in [0, 100]");
+  expect_invalid(
+      post("/api/v1/eigenvalues", json{{"bicycle", {{"preset", "benchmark"}}}, {"speed", limits::kMaxSpeed * 1.5}}),
+      {"speed"});
   expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}},
                                             {"speeds", {{"from", 0}, {"to", 101}, {"step", 1}}}}),
                  {"speeds.to"});
@@ -637,22 +777,44 @@ TEST_F(ServerTest, OutOfRangeSpeedsAreRefused) {
                  {"speeds.step"});
 }
 
+// At most limits::kMaxSweepSpeeds (20,000) speeds a sweep, as a grid or as an array (an array
+// of 20,001 speeds is ~80 KB of JSON, well within the body limit).
 TEST_F(ServerTest, OversizedSweepsAreRefusedBeforeAnyWork) {
+  ASSERT_EQ(limits::kMaxSweepSpeeds, 20'000u);
+  // A tiny step is counted, not allocated.
   auto p = expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}},
                                                      {"speeds", {{"from", 0}, {"to", 100}, {"step", 1e-12}}}}),
                           {"speeds.step"});
-  EXPECT_NE(p["errors"][0]["message"].get<std::string>().find("at most 5000"), std::string::npos);
-  expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}},
-                                            {"speeds", std::vector<double>(kMaxSweepSpeeds + 1, 1.0)}}),
-                 {"speeds"});
+  EXPECT_EQ(p["errors"][0]["value"], "1e-12");
+  EXPECT_EQ(p["errors"][0]["message"],
+            "gives 100000000000001 speeds; at most 20000 speeds per sweep (take a larger step or a narrower range)");
+  // One speed too many, as a grid ...
+  auto grid = expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}},
+                                                        {"speeds", {{"from", 0}, {"to", 100}, {"step", 0.005}}}}),
+                             {"speeds.step"});
+  EXPECT_EQ(grid["errors"][0]["message"],
+            "gives 20001 speeds; at most 20000 speeds per sweep (take a larger step or a narrower range)");
+  // ... and as an array.
+  const std::string too_many =
+      json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", std::vector<double>(limits::kMaxSweepSpeeds + 1, 1.0)}}
+          .dump();
+  ASSERT_LT(too_many.size(), kMaxBodyBytes);
+  auto array = expect_invalid(post("/api/v1/sweep", too_many), {"speeds"});
+  EXPECT_EQ(array["errors"][0]["value"], "20001 speeds");
+  EXPECT_EQ(array["errors"][0]["message"], "at most 20000 speeds per sweep");
   expect_invalid(post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", json::array()}}),
                  {"speeds"});
-  // The largest sweep allowed goes through.
+  // The largest sweeps allowed go through, as a grid and as an array.
   auto ok = post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}},
-                                       {"speeds", {{"from", 0}, {"to", 99.98}, {"step", 0.02}}}});
+                                       {"speeds", {{"from", 0}, {"to", 99.995}, {"step", 0.005}}}});
   ASSERT_TRUE(ok);
   EXPECT_EQ(ok->status, 200);
-  EXPECT_EQ(json::parse(ok->body).at("speeds").size(), kMaxSweepSpeeds);
+  EXPECT_EQ(json::parse(ok->body).at("speeds").size(), limits::kMaxSweepSpeeds);
+  auto ok_array = post("/api/v1/sweep", json{{"bicycle", {{"preset", "benchmark"}}},
+                                             {"speeds", std::vector<double>(limits::kMaxSweepSpeeds, 1.0)}});
+  ASSERT_TRUE(ok_array);
+  EXPECT_EQ(ok_array->status, 200);
+  EXPECT_EQ(json::parse(ok_array->body).at("speeds").size(), limits::kMaxSweepSpeeds);
 }
 
 TEST_F(ServerTest, OversizedBodiesAre413) {
@@ -738,9 +900,11 @@ TEST_F(ServerTest, GarbageOnTheWireGetsAProblemAndTheServerKeepsServing) {
   EXPECT_EQ(client->Get("/api/v1/health")->status, 200);
 }
 
+// On the multibody model, whose linearisations the cache keeps: each thread asks for five
+// designs of its own three times each, so 20 answers are misses and 40 hits.
 TEST_F(ServerTest, ConcurrentClientsGetTheirOwnAnswers) {
   constexpr int kThreads = 4, kEach = 15;
-  std::atomic<int> wrong{0};
+  std::atomic<int> wrong{0}, hits{0}, misses{0};
   std::vector<std::thread> threads;
   for (int t = 0; t < kThreads; ++t)
     threads.emplace_back([&, t] {
@@ -748,19 +912,65 @@ TEST_F(ServerTest, ConcurrentClientsGetTheirOwnAnswers) {
       c.set_keep_alive(true);
       for (int i = 0; i < kEach; ++i) {
         const double trail = 0.02 + 0.01 * t + 0.0005 * (i % 5);  // repeats: hits and misses mixed
-        auto r = c.Post("/api/v1/band", json{{"bicycle", benchmark_design(trail)}}.dump(), kJson);
-        Params p = find_preset("benchmark")->params;
-        p.c = trail;
-        const Band band = stability_band(canonical_matrices(p));
-        const Sensitivities s = band_sensitivities(p, band);
-        json expected = to_json(band, &s);
-        expected["model"] = "closed-form";
-        expected["parametrisation"] = "benchmark";
-        if (!r || r->status != 200 || r->body != expected.dump()) ++wrong;
+        auto r =
+            c.Post("/api/v1/band", json{{"bicycle", benchmark_design(trail)}, {"model", "multibody"}}.dump(), kJson);
+        const std::string expected = fresh_for("band", benchmark_design(trail), Model::multibody);
+        if (!r || r->status != 200 || r->body != expected) {
+          ++wrong;
+          continue;
+        }
+        const std::string cache = r->get_header_value("X-Bikestab-Cache");
+        if (cache == "hit")
+          ++hits;
+        else if (cache == "miss")
+          ++misses;
+        else
+          ++wrong;
       }
     });
   for (auto& th : threads) th.join();
   EXPECT_EQ(wrong, 0);
+  EXPECT_EQ(misses, 20);
+  EXPECT_EQ(hits, 40);
+}
+
+// A study evaluation and an API request computing the same thing (the linearisation of a
+// multibody design) share its entry (core/pipeline.h): a sweep study over the one design the API
+// has computed makes one evaluation (a sweep evaluates its grid points, not its base design,
+// studies/runner.cpp), answered from the cache.
+TEST_F(ServerTest, AStudyEvaluationIsAnsweredFromAnEntryTheApiWrote) {
+  auto m = post("/api/v1/matrices", json{{"bicycle", benchmark_design(0.09)}, {"model", "multibody"}});
+  ASSERT_TRUE(json_answer(m, "miss"));
+  const json study = json::parse(R"({"kind": "sweep", "base": {"preset": "benchmark"}, "model": "multibody",
+                                     "sweep": {"axes": [{"parameter": "c", "values": [0.09]}]}})");
+  auto created = post("/api/v1/studies", study);
+  ASSERT_TRUE(created);
+  ASSERT_EQ(created->status, 202) << created->body;
+  const std::string at = "/api/v1/studies/" + std::to_string(json::parse(created->body).at("id").get<std::int64_t>());
+  json status;
+  ASSERT_TRUE(eventually([&] {
+    auto r = client->Get(at.c_str());
+    if (!r || r->status != 200) return false;
+    status = json::parse(r->body);
+    const std::string st = status.value("status", "");
+    return st == "succeeded" || st == "failed" || st == "cancelled";
+  })) << status.dump();
+  ASSERT_EQ(status.at("status"), "succeeded") << status.dump();
+  EXPECT_EQ(status.at("cache_hits"), 1);
+  auto res = client->Get((at + "/result").c_str());
+  ASSERT_TRUE(res);
+  ASSERT_EQ(res->status, 200) << res->body;
+  const json result = json::parse(res->body);
+  EXPECT_EQ(result.at("evaluations"), 1);
+  ASSERT_EQ(result.at("points").size(), 1u);
+  EXPECT_EQ(result.at("points")[0].at("values").at("c"), 0.09);
+  EXPECT_EQ(result.at("statistics").at("cache_hits"), 1);
+  EXPECT_EQ(result.at("statistics").at("cache_misses"), 0);
+  EXPECT_EQ(result.at("statistics").at("not_computed"), 0);
+  // The entry is still the one the API wrote: its matrices are served from it again.
+  auto again = post("/api/v1/matrices", json{{"bicycle", benchmark_design(0.09)}, {"model", "multibody"}});
+  ASSERT_TRUE(json_answer(again, "hit"));
+  EXPECT_EQ(again->body, m->body);
 }
 
 // ---- The real executable: kill -9 and graceful shutdown ----
@@ -797,6 +1007,12 @@ Child spawn_serve(const std::string& db, const std::string& log_path) {
   return c;
 }
 
+// A band request for the benchmark with trail `c` on the multibody model, whose linearisation
+// the cache keeps (one row per design).
+std::string multibody_request(double c) {
+  return json{{"bicycle", benchmark_design(c)}, {"model", "multibody"}}.dump();
+}
+
 std::int64_t rows(const std::string& db) {
   store::Database d(db);
   auto st = d.prepare("SELECT count(*) FROM results");
@@ -811,7 +1027,7 @@ TEST(ServeProcess, DatabaseSurvivesKillMinus9) {
   httplib::Client client("127.0.0.1", c.port);
   constexpr int kFirst = 20;
   for (int i = 0; i < kFirst; ++i) {
-    auto r = client.Post("/api/v1/band", json{{"bicycle", benchmark_design(0.05 + 0.001 * i)}}.dump(), kJson);
+    auto r = client.Post("/api/v1/band", multibody_request(0.05 + 0.001 * i), kJson);
     ASSERT_TRUE(r);
     ASSERT_EQ(r->status, 200);
   }
@@ -821,8 +1037,7 @@ TEST(ServeProcess, DatabaseSurvivesKillMinus9) {
   std::atomic<bool> stop{false};
   std::thread writer([&] {
     httplib::Client w("127.0.0.1", c.port);
-    for (int i = 0; !stop; ++i)
-      w.Post("/api/v1/band", json{{"bicycle", benchmark_design(0.2 + 1e-6 * i)}}.dump(), kJson);
+    for (int i = 0; !stop; ++i) w.Post("/api/v1/band", multibody_request(0.2 + 1e-6 * i), kJson);
   });
   eventually([&] { return rows(db) > kFirst + 20; });
   ASSERT_EQ(kill(c.pid, SIGKILL), 0);
@@ -836,23 +1051,32 @@ TEST(ServeProcess, DatabaseSurvivesKillMinus9) {
     store::Database d(db);
     EXPECT_EQ(d.integrity_check(), "ok");
     EXPECT_EQ(d.schema_version(), store::latest_schema_version());
-    auto st = d.prepare("SELECT key, canonical, result FROM results");
+    auto st = d.prepare("SELECT key, bytes, canonical, result FROM results");
     std::int64_t n = 0;
     while (st.step()) {
       ++n;
-      // Each row is the band of the design its text names, under that design's key.
-      const std::string text = st.text(1);
+      // Each row is the multibody linearisation of the design its text names (what the cache
+      // keeps of a band, core/pipeline.h), under that design's key.
+      const std::string text = st.text(2);
+      EXPECT_NE(text.find("\nkind linearisation\nmodel multibody\nparametrisation benchmark\n"), std::string::npos)
+          << text;
       const std::size_t c_at = text.find("\nc ");
       ASSERT_NE(c_at, std::string::npos) << text;
       const double trail = std::strtod(text.c_str() + c_at + 3, nullptr);
-      const Bike bike = bike_from_json(benchmark_design(trail));
-      const store::CacheKey key = store::result_key("band", bike, Model::closed_form);
+      const Design design = design_of(benchmark_design(trail), Model::multibody);
+      const StoreKey key = design_key("linearisation", design);
       EXPECT_EQ(st.integer(0), static_cast<std::int64_t>(key.hash));
-      EXPECT_EQ(text, store::canonical_text(key.canonical));
-      const Band band = stability_band(canonical_matrices(bike.params));
-      const Sensitivities sens = band_sensitivities(bike.params, band);
-      const ResultTags tags{"closed-form", "benchmark"};
-      EXPECT_EQ(st.text(2), result_text(band, &sens, &tags));
+      EXPECT_EQ(st.blob(1), key.bytes);
+      EXPECT_EQ(text, key_text(key.bytes));
+      // The value: the 17 numbers of a fresh multibody linearisation, bit for bit.
+      const Canonical m = fresh_linearisation(design);
+      const std::string value = st.text(3);
+      EXPECT_EQ(value, linearisation_text(m));
+      const std::vector<double> stored = numbers_of(value), computed = numbers_of(m);
+      ASSERT_EQ(stored.size(), 17u) << value;
+      for (std::size_t k = 0; k < stored.size(); ++k)
+        EXPECT_EQ(std::bit_cast<std::uint64_t>(stored[k]), std::bit_cast<std::uint64_t>(computed[k]))
+            << k << " " << value;
     }
     EXPECT_GE(n, kFirst + 20);
   }
@@ -864,10 +1088,11 @@ TEST(ServeProcess, DatabaseSurvivesKillMinus9) {
   Server s(o);
   s.start();
   httplib::Client again("127.0.0.1", s.port());
-  auto r = again.Post("/api/v1/band", json{{"bicycle", benchmark_design(0.05)}}.dump(), kJson);
+  auto r = again.Post("/api/v1/band", multibody_request(0.05), kJson);
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 200);
   EXPECT_EQ(r->get_header_value("X-Bikestab-Cache"), "hit");
+  EXPECT_EQ(r->body, fresh_for("band", benchmark_design(0.05), Model::multibody));
 }
 
 TEST(ServeProcess, SigtermShutsDownGracefullyAndCommitsPendingResults) {
@@ -876,7 +1101,7 @@ TEST(ServeProcess, SigtermShutsDownGracefullyAndCommitsPendingResults) {
   Child c = spawn_serve(db, dir.file("serve.log"));
   ASSERT_GT(c.port, 0) << "bikestab serve did not start";
   httplib::Client client("127.0.0.1", c.port);
-  auto r = client.Post("/api/v1/band", json{{"bicycle", benchmark_design(0.09)}}.dump(), kJson);
+  auto r = client.Post("/api/v1/band", multibody_request(0.09), kJson);
   ASSERT_TRUE(r);
   ASSERT_EQ(r->status, 200);
   ASSERT_EQ(kill(c.pid, SIGTERM), 0);
