@@ -58,7 +58,7 @@ run('invalid_input', async (t) => {
   await page.locator('#speed-apply').click();
   await page.waitForFunction(() => document.getElementById('speeds-error').textContent !== '' && document.body.dataset.busy === '0');
   const sp = await t.text('#speeds-error');
-  t.check('step 0 shows "step: must be > 0" by the speed range', sp.includes('step: must be > 0'), sp);
+  t.check('step 0 shows "step: must be a finite number > 0" by the speed range', sp.includes('step: must be a finite number > 0'), sp);
   t.check('the step field is marked', await page.locator('#speed-step.invalid').count() === 1);
   await t.shot('error-step');
   const rev3 = await t.rev();
