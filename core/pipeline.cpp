@@ -1,7 +1,7 @@
 #include "core/pipeline.h"
 
 #include <charconv>
-#include <cstring>
+#include <bit>
 #include <stdexcept>
 
 #include "core/design_key.h"
@@ -85,15 +85,16 @@ std::shared_ptr<const ModeStructure> structure_of(const Canonical& m, Workspace&
 }  // namespace
 
 std::shared_ptr<const ModeStructure> StructureMemo::get(const Canonical& m) {
-  std::array<double, 17> key;
+  // The bits of the 17 numbers: equal keys are exactly equal matrices (0 and -0 differ).
+  std::array<std::uint64_t, 17> key;
   std::size_t k = 0;
   for (const Mat2<double>* A : {&m.M, &m.C1, &m.K0, &m.K2})
-    for (int i = 0; i < 4; ++i) key[k++] = (*A)(i / 2, i % 2);
-  key[k] = m.g;
+    for (int i = 0; i < 4; ++i) key[k++] = std::bit_cast<std::uint64_t>((*A)(i / 2, i % 2));
+  key[k] = std::bit_cast<std::uint64_t>(m.g);
   {
     std::lock_guard lock(mutex_);
     for (const Slot& s : slots_)
-      if (std::memcmp(s.key.data(), key.data(), sizeof key) == 0) return s.structure;
+      if (s.key == key) return s.structure;
   }
   auto structure = std::make_shared<const ModeStructure>(mode_structure(m));  // outside the lock
   std::lock_guard lock(mutex_);

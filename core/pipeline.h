@@ -58,7 +58,7 @@ class StructureMemo {
  private:
   static constexpr std::size_t kSlots = 16;
   struct Slot {
-    std::array<double, 17> key;
+    std::array<std::uint64_t, 17> key;  // the bits of M, C1, K0, K2 and g
     std::shared_ptr<const ModeStructure> structure;
   };
   std::mutex mutex_;
