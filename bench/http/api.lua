@@ -4,8 +4,8 @@
 -- eigenvalues   POST /api/v1/eigenvalues, benchmark at 5 m/s (computed every time; the
 --               server keeps the design's mode structure, modes.h)
 -- eigenvalues-random  the same for a random design per request (mode structure computed too)
--- band-hit      POST /api/v1/band, the benchmark           (served from the cache)
--- band-miss     POST /api/v1/band, a random design per request (computed and stored)
+-- band-hit      POST /api/v1/band, the benchmark           (the same design every time)
+-- band-miss     POST /api/v1/band, a random design per request (never seen before)
 -- done() prints one machine-readable RESULT line; errors include every status >= 400.
 
 local threads = {}
