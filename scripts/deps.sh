@@ -15,6 +15,7 @@ packages=(
   libcli11-dev           # command-line parsing (CLI11, header-only)
   libgtest-dev           # GoogleTest
   libbenchmark-dev       # Google Benchmark
+  clang-tidy             # scripts/lint.sh (.clang-tidy), run by scripts/test.sh
 )
 # The web page (web/) and its browser tests (tests/web/): headless chromium, and node + npm
 # for `npm ci` unless a node is already on PATH (Debian 12's nodejs is 18, which is enough).
