@@ -168,8 +168,8 @@ void read_all(const json& obj, const std::string& path, P& p, FieldErrors& error
     const auto idx = name_index(p, key);
     if (!idx) {
       errors.add(field, json_text(value),
-                 "unknown field (expected one of the " + std::to_string(count_of(p)) + " " +
-                     std::string(kind_of(p)) + " parameters)");
+                 "unknown field (expected one of the " + std::to_string(count_of(p)) + " " + std::string(kind_of(p)) +
+                     " parameters)");
       continue;
     }
     if (seen[*idx]) {
@@ -232,8 +232,8 @@ json parse_json_text(std::string_view text, int max_depth) {
     throw MalformedInput(sax.path(true), "the JSON is nested deeper than " + std::to_string(max_depth) +
                                              " levels (at field '" + sax.path(true) + "')");
   if (sax.duplicate_)
-    throw MalformedInput(sax.path(false), "the key '" + sax.path(false) +
-                                              "' is given twice; each key of an object may appear once");
+    throw MalformedInput(sax.path(false),
+                         "the key '" + sax.path(false) + "' is given twice; each key of an object may appear once");
   const std::string at = sax.path(true);
   const std::string field = at.empty() ? "body" : at;
   const std::string& t = sax.error_token_;
@@ -327,8 +327,7 @@ std::optional<std::string> read_string(const json& v, const std::string& path, s
 std::optional<Bicycle> read_preset_name(const std::string& name, const std::string& path, FieldErrors& errors) {
   const Preset* p = find_preset(name);
   if (!p) {
-    errors.add(path, json_text(name),
-               "unknown preset; GET /api/v1/bicycles or `bikestab presets` lists them");
+    errors.add(path, json_text(name), "unknown preset; GET /api/v1/bicycles or `bikestab presets` lists them");
     return std::nullopt;
   }
   return p->bicycle;
@@ -357,7 +356,8 @@ std::optional<Bicycle> read_bicycle(const json& j, const std::string& path, Fiel
     if (j.contains("overrides"))
       std::visit([&](auto& p) { read_overrides(j["overrides"], where, p, errors); }, b.params);
   } else if (j.contains("parameters")) {
-    read_object(j, path, {"parameters"}, {"parametrisation", "name", "source", "description", "std_dev", "corrections"}, errors);
+    read_object(j, path, {"parameters"}, {"parametrisation", "name", "source", "description", "std_dev", "corrections"},
+                errors);
     if (j.contains("name") && j["name"].is_string()) b.name = j["name"].get<std::string>();
     if (j.contains("parametrisation")) {
       const json& kind = j["parametrisation"];

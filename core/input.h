@@ -65,8 +65,7 @@ std::string field_index(std::string_view path, std::size_t i);
 // required one is an error. False (with an error) when `j` is not an object. `what` names the
 // object in its own error when `path` is empty.
 bool read_object(const nlohmann::json& j, const std::string& path, std::initializer_list<std::string_view> required,
-                 std::initializer_list<std::string_view> optional, FieldErrors& errors,
-                 std::string_view what = "body");
+                 std::initializer_list<std::string_view> optional, FieldErrors& errors, std::string_view what = "body");
 // A finite number.
 std::optional<double> read_number(const nlohmann::json& v, const std::string& path, FieldErrors& errors);
 // A whole number in [lo, hi].
@@ -109,7 +108,6 @@ struct GridFields {
 std::optional<std::vector<double>> speed_grid(double from, double to, double step, const GridFields& fields,
                                               FieldErrors& errors);
 // The speeds of a sweep: a list of speeds, or {"from": a, "to": b, "step": s}.
-std::optional<std::vector<double>> read_speeds(const nlohmann::json& v, const std::string& path,
-                                               FieldErrors& errors);
+std::optional<std::vector<double>> read_speeds(const nlohmann::json& v, const std::string& path, FieldErrors& errors);
 
 }  // namespace bikestab

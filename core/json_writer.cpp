@@ -12,7 +12,6 @@ void append_shortest(std::string& out, double x) {
   out.append(buf, std::to_chars(buf, buf + sizeof buf, x).ptr);
 }
 
-
 void append_json_number(std::string& out, double x) {
   if (!std::isfinite(x)) {
     out += "null";

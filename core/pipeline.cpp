@@ -1,7 +1,7 @@
 #include "core/pipeline.h"
 
-#include <charconv>
 #include <bit>
+#include <charconv>
 #include <stdexcept>
 
 #include "core/design_key.h"

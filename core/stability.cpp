@@ -1,9 +1,9 @@
 #include "core/stability.h"
 
-#include <unsupported/Eigen/AutoDiff>
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <unsupported/Eigen/AutoDiff>
 
 namespace bikestab {
 

@@ -72,8 +72,7 @@ Workspace workspace(ApiContext& ctx) {
 
 ApiReply get_health(const ApiRequest&, ApiContext&) {
   static const std::string body =
-      json{{"status", "ok"}, {"engine", engine_version()}, {"schema_version", store::latest_schema_version()}}
-          .dump();
+      json{{"status", "ok"}, {"engine", engine_version()}, {"schema_version", store::latest_schema_version()}}.dump();
   return ok(body);
 }
 

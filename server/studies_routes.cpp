@@ -2,9 +2,9 @@
 
 #include <charconv>
 
+#include "core/input.h"
 #include "server/openapi_studies_data.h"
 #include "server/problem.h"
-#include "core/input.h"
 #include "server/study_workers.h"
 #include "studies/job.h"
 

@@ -36,7 +36,7 @@ class Statement {
   Statement& bind(int index, std::string_view text);
   Statement& bind(int index, std::int64_t value);
   Statement& bind_blob(int index, std::string_view bytes);  // any bytes, compared exactly
-  bool step();  // true while a row is available; throws on error
+  bool step();                                              // true while a row is available; throws on error
   std::string text(int column) const;
   std::string blob(int column) const;
   std::int64_t integer(int column) const;

@@ -8,10 +8,10 @@ DurableWriter::DurableWriter(const std::string& path, std::string generation, st
     : generation_(std::move(generation)),
       max_rows_(max_rows),
       db_(path),  // opens and migrates
-      insert_(db_.prepare(
-          "INSERT INTO results(key, engine, bytes, canonical, result, created) VALUES (?, ?, ?, ?, ?, ?) "
-          "ON CONFLICT(key) DO UPDATE SET engine = excluded.engine, bytes = excluded.bytes, "
-          "canonical = excluded.canonical, result = excluded.result, created = excluded.created")),
+      insert_(
+          db_.prepare("INSERT INTO results(key, engine, bytes, canonical, result, created) VALUES (?, ?, ?, ?, ?, ?) "
+                      "ON CONFLICT(key) DO UPDATE SET engine = excluded.engine, bytes = excluded.bytes, "
+                      "canonical = excluded.canonical, result = excluded.result, created = excluded.created")),
       batch_time_(db_.prepare("SELECT strftime('%Y-%m-%dT%H:%M:%fZ', 'now')")),
       // Row ids grow with every insert (an update keeps its row's), so the newest rows are the
       // highest ids: one range delete on the primary key, usually of nothing.

@@ -1,6 +1,5 @@
 #include "studies/runner.h"
 
-
 #include "core/input.h"
 #include "core/results_json.h"
 #include "core/sweep.h"

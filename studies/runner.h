@@ -47,7 +47,7 @@ struct Progress {
 
 struct StudyOptions {
   ResultStore* cache = nullptr;     // may be null: nothing is cached
-  std::function<bool()> cancelled;      // polled before every evaluation; may be empty
+  std::function<bool()> cancelled;  // polled before every evaluation; may be empty
   // Called after every evaluation; keep it cheap (the job layer throttles its writes).
   std::function<void(const Progress&)> on_progress;
 };

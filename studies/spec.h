@@ -33,7 +33,7 @@
 namespace bikestab::studies {
 
 // Limits on one study (core/limits.h; errors name them).
-inline constexpr int kMaxEvaluations = limits::kMaxEvaluations;          // optimise.max_evaluations
+inline constexpr int kMaxEvaluations = limits::kMaxEvaluations;        // optimise.max_evaluations
 inline constexpr std::size_t kMaxGridPoints = limits::kMaxGridPoints;  // product of the sweep axes' lengths
 inline constexpr int kDefaultMaxEvaluations = 1000;
 inline constexpr double kDefaultXtolRel = 1e-8;

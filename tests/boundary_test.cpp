@@ -110,7 +110,8 @@ TEST_F(Boundary, AnUnrealisableDesignIsOneRuleOneFieldEverywhere) {
   expect_cli("band --bike " + file, with_field(api, file + ": overrides.zB"));
   expect_cli("eig --bike " + file + " --speed 5", with_field(api, file + ": overrides.zB"));
   const std::string spec_file = write("spec.json", sweep_spec(bad));
-  expect_cli("study run " + spec_file + " --db " + dir.file("cli.db"), with_field(spec, spec_file + ": base.overrides.zB"));
+  expect_cli("study run " + spec_file + " --db " + dir.file("cli.db"),
+             with_field(spec, spec_file + ": base.overrides.zB"));
 
   // Spelt out as the 26 numbers: named under "parameters" in every front end.
   json params = params_to_json(test::preset("benchmark"));
@@ -130,8 +131,8 @@ TEST_F(Boundary, AnOutOfRangeSpeedIsOneRuleEverywhere) {
   EXPECT_EQ(api.message, "speed must be a finite number of m/s in [0, 100]");
   expect_cli("eig --bike benchmark --speed 150", with_field(api, "--speed"));
   expect_cli("sweep --bike benchmark --from 0 --to 150 --step 1", with_field(api, "--to"));
-  EXPECT_EQ(api_error("/api/v1/sweep", {{"bicycle", {{"preset", "benchmark"}}},
-                                        {"speeds", {{"from", 0}, {"to", 150}, {"step", 1}}}})
+  EXPECT_EQ(api_error("/api/v1/sweep",
+                      {{"bicycle", {{"preset", "benchmark"}}}, {"speeds", {{"from", 0}, {"to", 150}, {"step", 1}}}})
                 .message,
             api.message);
   json spec = sweep_spec({{"preset", "benchmark"}});
@@ -143,8 +144,8 @@ TEST_F(Boundary, AnOutOfRangeSpeedIsOneRuleEverywhere) {
 }
 
 TEST_F(Boundary, AnOversizedSweepIsOneLimitEverywhere) {
-  const FieldError api = api_error(
-      "/api/v1/sweep", {{"bicycle", {{"preset", "benchmark"}}}, {"speeds", {{"from", 0}, {"to", 100}, {"step", 0.001}}}});
+  const FieldError api = api_error("/api/v1/sweep", {{"bicycle", {{"preset", "benchmark"}}},
+                                                     {"speeds", {{"from", 0}, {"to", 100}, {"step", 0.001}}}});
   EXPECT_EQ(api.field, "speeds.step");
   EXPECT_EQ(api.value, "0.001");
   EXPECT_EQ(api.message, "gives 100001 speeds; at most " + std::to_string(limits::kMaxSweepSpeeds) +
@@ -154,10 +155,10 @@ TEST_F(Boundary, AnOversizedSweepIsOneLimitEverywhere) {
   const double step = 100.0 / (limits::kMaxSweepSpeeds - 1);
   EXPECT_EQ(test::run_cli("sweep --bike benchmark --from 0 --to 100 --step " + format_number(step) + " --csv").status,
             0);
-  auto ok = client_->Post("/api/v1/sweep",
-                          json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", {{"from", 0}, {"to", 100}, {"step", step}}}}
-                              .dump(),
-                          "application/json");
+  auto ok = client_->Post(
+      "/api/v1/sweep",
+      json{{"bicycle", {{"preset", "benchmark"}}}, {"speeds", {{"from", 0}, {"to", 100}, {"step", step}}}}.dump(),
+      "application/json");
   ASSERT_TRUE(ok);
   EXPECT_EQ(ok->status, 200);
   EXPECT_EQ(json::parse(ok->body).at("speeds").size(), limits::kMaxSweepSpeeds);
