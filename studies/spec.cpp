@@ -21,19 +21,6 @@ bool object_with(const json& j, const std::string& field, std::initializer_list<
   return read_object(j, field, {}, allowed, errors, "study");
 }
 
-std::optional<double> finite_number(const json& v, const std::string& field, Errors& errors) {
-  return read_number(v, field, errors);
-}
-
-std::optional<double> speed(const json& v, const std::string& field, Errors& errors) {
-  return read_speed(v, field, errors);
-}
-
-std::optional<std::int64_t> integer(const json& v, const std::string& field, std::int64_t lo, std::int64_t hi,
-                                    Errors& errors) {
-  return read_integer(v, field, lo, hi, errors);
-}
-
 std::optional<std::size_t> parameter(const json& v, const std::string& field, Errors& errors) {
   if (v.is_string())
     if (const auto i = param_index(v.get<std::string>())) return i;
@@ -54,8 +41,8 @@ SpeedRange speed_range_of(const json& v, Errors& errors) {
     errors.add("speed_range", json_text(v), "must be [from, to] in m/s");
     return r;
   }
-  const auto from = speed(v[0], "speed_range[0]", errors);
-  const auto to = speed(v[1], "speed_range[1]", errors);
+  const auto from = read_speed(v[0], "speed_range[0]", errors);
+  const auto to = read_speed(v[1], "speed_range[1]", errors);
   if (from && to) {
     if (!(*from < *to))
       errors.add("speed_range[1]", json_text(v[1]), "must be > speed_range[0] (" + format_number(*from) + ")");
@@ -88,7 +75,7 @@ std::optional<Axis> axis_of(const json& a, const std::string& field, Errors& err
                  "at most " + std::to_string(kMaxGridPoints) + " grid points per sweep");
     } else {
       for (std::size_t i = 0; i < vs.size(); ++i)
-        if (const auto x = finite_number(vs[i], field + ".values[" + std::to_string(i) + "]", errors))
+        if (const auto x = read_number(vs[i], field + ".values[" + std::to_string(i) + "]", errors))
           axis.values.push_back(*x);
     }
   } else {
@@ -96,10 +83,10 @@ std::optional<Axis> axis_of(const json& a, const std::string& field, Errors& err
     std::optional<std::int64_t> steps;
     for (const char* f : {"from", "to", "steps"})
       if (!a.contains(f)) errors.add(field + "." + f, "missing", "required field");
-    if (a.contains("from")) from = finite_number(a["from"], field + ".from", errors);
-    if (a.contains("to")) to = finite_number(a["to"], field + ".to", errors);
+    if (a.contains("from")) from = read_number(a["from"], field + ".from", errors);
+    if (a.contains("to")) to = read_number(a["to"], field + ".to", errors);
     if (a.contains("steps"))
-      steps = integer(a["steps"], field + ".steps", 2, static_cast<std::int64_t>(kMaxGridPoints), errors);
+      steps = read_integer(a["steps"], field + ".steps", 2, static_cast<std::int64_t>(kMaxGridPoints), errors);
     if (from && to && !(*to > *from))
       errors.add(field + ".to", json_text(a["to"]), "must be > " + field + ".from (" + format_number(*from) + ")");
     if (errors.size() == before && steps) {
@@ -164,8 +151,8 @@ std::vector<Variable> variables_of(const json& vars, const Params& base, Errors&
     std::optional<double> lo, hi;
     for (const char* f : {"min", "max"})
       if (!bounds.contains(f)) errors.add(field + "." + f, "missing", "required field");
-    if (bounds.contains("min")) lo = finite_number(bounds["min"], field + ".min", errors);
-    if (bounds.contains("max")) hi = finite_number(bounds["max"], field + ".max", errors);
+    if (bounds.contains("min")) lo = read_number(bounds["min"], field + ".min", errors);
+    if (bounds.contains("max")) hi = read_number(bounds["max"], field + ".max", errors);
     if (!lo || !hi) continue;
     if (!(*lo < *hi)) {
       errors.add(field + ".max", json_text(bounds["max"]), "must be > " + field + ".min (" + format_number(*lo) + ")");
@@ -199,8 +186,8 @@ std::vector<Constraint> constraints_of(const json& cs, Errors& errors) {
     }
     Constraint c{q, std::nullopt, std::nullopt};
     const std::size_t before = errors.size();
-    if (b.contains("min")) c.min = speed(b["min"], field + ".min", errors);
-    if (b.contains("max")) c.max = speed(b["max"], field + ".max", errors);
+    if (b.contains("min")) c.min = read_speed(b["min"], field + ".min", errors);
+    if (b.contains("max")) c.max = read_speed(b["max"], field + ".max", errors);
     if (c.min && c.max && *c.max < *c.min)
       errors.add(field + ".max", json_text(b["max"]), "must be >= " + field + ".min (" + format_number(*c.min) + ")");
     if (errors.size() == before) out.push_back(c);
@@ -239,15 +226,15 @@ OptimiseSpec optimise_of(const json& o, const Params& base, Errors& errors) {
     }
   }
   if (o.contains("max_evaluations"))
-    if (const auto n = integer(o["max_evaluations"], "optimise.max_evaluations", 1, kMaxEvaluations, errors))
+    if (const auto n = read_integer(o["max_evaluations"], "optimise.max_evaluations", 1, kMaxEvaluations, errors))
       out.max_evaluations = static_cast<int>(*n);
   if (o.contains("seed"))
-    if (const auto s = integer(o["seed"], "optimise.seed", 0, std::int64_t{1} << 53, errors))
+    if (const auto s = read_integer(o["seed"], "optimise.seed", 0, std::int64_t{1} << 53, errors))
       out.seed = static_cast<std::uint64_t>(*s);
   for (const char* f : {"xtol_rel", "ftol_abs"}) {
     if (!o.contains(f)) continue;
     const std::string field = std::string("optimise.") + f;
-    const auto x = finite_number(o[f], field, errors);
+    const auto x = read_number(o[f], field, errors);
     if (x && *x < 0) errors.add(field, json_text(o[f]), "must be >= 0 (0 switches the criterion off)");
     if (x && *x >= 0) (std::string_view(f) == "xtol_rel" ? out.xtol_rel : out.ftol_abs) = *x;
   }
