@@ -16,6 +16,11 @@ packages=(
   libgtest-dev           # GoogleTest
   libbenchmark-dev       # Google Benchmark
   clang-tidy             # scripts/lint.sh (.clang-tidy), run by scripts/test.sh
+  clang libclang-rt-14-dev  # libFuzzer targets (fuzz/), run by scripts/test.sh
+  nginx                  # the reverse proxy of docker/compose.yaml, tested in front of bikestab
+  slurm-wlm munge        # a one-node Slurm cluster for the sharded-study test (docker/slurm/)
+  # the Python module (python/) and its tests; Debian's python3, not another on PATH
+  python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest python3-matplotlib
 )
 # The web page (web/) and its browser tests (tests/web/): headless chromium, and node + npm
 # for `npm ci` unless a node is already on PATH (Debian 12's nodejs is 18, which is enough).
