@@ -1,4 +1,4 @@
-// bikestab study run | list | show: studies (docs/STUDIES.md) from the command line, stored in
+// bikestab study run | list | show | delete: studies (docs/STUDIES.md) from the command line, stored in
 // the same SQLite database as the server's (--db, default ./var/bikestab.db), so `study list`
 // shows the server's studies too and a repeated study is answered from the shared cache.
 //
@@ -257,8 +257,8 @@ int study_list(const StudyOptions& a) {
   return 0;
 }
 
-int study_show(const StudyOptions& a) {
-  const std::string& text = a.id;
+// The study ID argument, a positive integer.
+std::int64_t study_id(const std::string& text) {
   std::size_t used = 0;
   long long id = 0;
   try {
@@ -268,10 +268,20 @@ int study_show(const StudyOptions& a) {
   }
   if (used == 0 || used != text.size() || id < 1)
     throw UsageError("study ID must be a positive integer, got '" + text + "'");
+  return id;
+}
+
+store::StudyRow row_or_usage_error(store::StudiesStore& db, std::int64_t id, const std::string& path) {
+  auto row = db.get(id);
+  if (!row) throw UsageError("no study " + std::to_string(id) + " in " + path + " (`bikestab study list` lists them)");
+  return *row;
+}
+
+int study_show(const StudyOptions& a) {
+  const std::int64_t id = study_id(a.id);
   store::StudiesStore db(a.db);
-  const auto row = db.get(id);
-  if (!row) throw UsageError("no study " + text + " in " + a.db + " (`bikestab study list` lists them)");
-  json status = studies::study_status_json(*row, true);
+  const auto row = row_or_usage_error(db, id, a.db);
+  json status = studies::study_status_json(row, true);
   const auto result = db.result(id);
   if (a.out.json) {
     if (result) status["result"] = json::parse(*result);
@@ -282,10 +292,24 @@ int study_show(const StudyOptions& a) {
     print_result(status, json::parse(*result), std::cout);
     return 0;
   }
-  std::cout << "study " << id << " (" << row->kind << ") " << row->status << ": " << row->done << " of " << row->total
-            << " evaluations, " << row->cache_hits << " from the cache"
-            << (row->error ? "; error: " + *row->error : std::string()) << "\n";
-  if (row->best) std::cout << "  best so far: " << *row->best << "\n";
+  std::cout << "study " << id << " (" << row.kind << ") " << row.status << ": " << row.done << " of " << row.total
+            << " evaluations, " << row.cache_hits << " from the cache"
+            << (row.error ? "; error: " + *row.error : std::string()) << "\n";
+  if (row.best) std::cout << "  best so far: " << *row.best << "\n";
+  return 0;
+}
+
+// Deletes an ended study and its result, as DELETE /api/v1/studies/{id} does; a study still
+// queued or running is left to whoever runs it.
+int study_delete(const StudyOptions& a) {
+  const std::int64_t id = study_id(a.id);
+  store::StudiesStore db(a.db);
+  const auto row = row_or_usage_error(db, id, a.db);
+  if (!db.remove(id))
+    throw UsageError("study " + std::to_string(id) + " is " + row.status +
+                     ": only an ended study can be deleted (cancel it first: DELETE /api/v1/studies/" +
+                     std::to_string(id) + ", or Ctrl-C its `bikestab study run`)");
+  std::cout << "study " << id << " deleted\n";
   return 0;
 }
 
@@ -309,6 +333,11 @@ void add_study_commands(CLI::App& app) {
   show->add_option("ID", o->id, "the study's id (`bikestab study list`)")->required();
   add_db_flag(*show, o->db);
   add_output_flags(*show, o->out, false);
+
+  CLI::App* del =
+      add_command(*study, "delete", "delete an ended study and its result", [o] { return study_delete(*o); });
+  del->add_option("ID", o->id, "the study's id (`bikestab study list`)")->required();
+  add_db_flag(*del, o->db);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@ add_custom_command(
 
 add_library(bikestab_server
   problem.cpp
+  access.cpp
   api.cpp
   server.cpp
   ${gen}/openapi_data.h

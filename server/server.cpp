@@ -10,6 +10,7 @@
 
 #include "core/design_key.h"
 #include "core/input.h"
+#include "server/access.h"
 #include "server/api.h"
 #include "server/problem.h"
 #include "store/result_cache.h"
@@ -99,7 +100,7 @@ struct Server::Impl {
   explicit Impl(Options o)
       : options(std::move(o)),
         log(options.log ? options.log : to_stderr),
-        cache(options.db_path, options.cache_rows),
+        cache(options.db_path, options.cache_rows, options.cache_bytes),
         studies(options.db_path, cache, options.studies, log),
         ctx{cache, structures, log, &studies} {
     cache.on_read_error([this](const std::string& error) {
@@ -234,8 +235,10 @@ void Server::Impl::configure() {
   http.set_write_timeout(5);
   http.set_default_headers({{"X-Bikestab-Engine", std::string(engine_version())}});
 
-  http.set_pre_routing_handler([](const httplib::Request&, httplib::Response&) {
+  http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
     t_request_start = Clock::now();
+    // Host allow-list, CORS and the bearer token (server/access.h).
+    if (apply_access(options.access, options.host, req, res)) return httplib::Server::HandlerResponse::Handled;
     return httplib::Server::HandlerResponse::Unhandled;
   });
   http.set_logger([this](const httplib::Request& req, const httplib::Response& res) { log_request(req, res); });
@@ -327,7 +330,17 @@ void Server::Impl::dispatch(const httplib::Request& req, httplib::Response& res,
   answer(*route, std::move(params), req, res, body);
 }
 
-Server::Server(Options options) : impl_(std::make_unique<Impl>(std::move(options))) {
+namespace {
+
+// The options, once their access rules hold (before the database is opened or a port bound).
+Options checked(Options o) {
+  check_access_options(o.access, o.host);
+  return o;
+}
+
+}  // namespace
+
+Server::Server(Options options) : impl_(std::make_unique<Impl>(checked(std::move(options)))) {
   impl_->configure();
   const Options& o = impl_->options;
   if (o.port == 0) {

@@ -87,20 +87,21 @@ ApiReply get_study_result(const ApiRequest& rq, ApiContext& ctx) {
   throw ProblemError({409, "result-not-ready", "Result not ready", detail, {}});
 }
 
+// A queued or running study is cancelled (and kept, with what it computed); an ended one is
+// deleted with its result.
 ApiReply delete_study(const ApiRequest& rq, ApiContext& ctx) {
+  StudyWorkers& w = workers(ctx);
   const std::int64_t id = study_id(rq);
-  const auto row = workers(ctx).cancel(id, kCancelWait);
-  if (!row)
-    throw ProblemError(
-        status_problem(404, "no study with id " + std::to_string(id) + "; GET /api/v1/studies lists them"));
-  if (row->status == "succeeded" || row->status == "failed")
-    throw ProblemError({409,
-                        "study-finished",
-                        "Study already ended",
-                        "study " + std::to_string(id) + " has already " + row->status + "; GET /api/v1/studies/" +
-                            std::to_string(id) + "/result has its result",
-                        {}});
-  return json_reply(row->status == "cancelled" ? 200 : 202, status_json(*row, false));
+  const store::StudyRow row = row_or_404(w, id);
+  if (row.status == "queued" || row.status == "running") {
+    const auto after = w.cancel(id, kCancelWait);
+    if (!after) return json_reply(200, json{{"id", id}, {"deleted", true}});  // deleted meanwhile
+    // 200 once cancelled (or ended on its own meanwhile); 202 while its worker is still stopping.
+    return json_reply(after->status == "queued" || after->status == "running" ? 202 : 200, status_json(*after, false));
+  }
+  if (w.store().remove(id)) return json_reply(200, json{{"id", id}, {"deleted", true}});
+  // Cancelled, and its worker is still storing what it computed.
+  return json_reply(202, status_json(row_or_404(w, id), false));
 }
 
 constexpr Route kStudyRoutes[] = {

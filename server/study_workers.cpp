@@ -21,7 +21,10 @@ int default_workers() {
 
 StudyWorkers::StudyWorkers(const std::string& db_path, store::ResultCache& cache, StudyWorkerOptions options,
                            std::function<void(const std::string&)> log)
-    : options_(options), store_(db_path), cache_(cache), log_(std::move(log)) {
+    : options_(options), store_(db_path, options.retention), cache_(cache), log_(std::move(log)) {
+  store_.on_evict([this](std::int64_t id, const std::string& limit) {
+    log_(json{{"event", "study-evicted"}, {"id", id}, {"limit", limit}}.dump());
+  });
   // A previous process stopped (or died) while these ran: they go first, oldest first.
   const std::int64_t resumed = store_.requeue_running();
   for (const std::int64_t id : store_.ids_with_status("queued")) queue_.push_back(id);
@@ -47,8 +50,13 @@ std::int64_t StudyWorkers::submit(const studies::StudySpec& spec) {
                             std::to_string(options_.max_queued) +
                             "; retry when one has started, or cancel one (DELETE /api/v1/studies/{id})",
                         {}});
-  const std::int64_t id = store_.create(studies::kind_name(spec.kind), spec.name, studies::spec_to_json(spec).dump(),
-                                        spec.total_evaluations());
+  std::int64_t id = 0;
+  try {
+    id = store_.create(studies::kind_name(spec.kind), spec.name, studies::spec_to_json(spec).dump(),
+                       spec.total_evaluations());
+  } catch (const store::StorageFull& e) {
+    throw ProblemError({507, "storage-full", "Storage full", e.what(), {}});
+  }
   queue_.push_back(id);
   queued_cv_.notify_one();
   return id;

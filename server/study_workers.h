@@ -27,9 +27,10 @@
 namespace bikestab::server {
 
 struct StudyWorkerOptions {
-  int workers = -1;     // threads running studies; -1: half the hardware threads, at least one;
-                        // 0: none (studies are stored and queued, never run: for tests)
-  int max_queued = 16;  // studies waiting beyond this are refused (429 too-many-studies)
+  int workers = -1;            // threads running studies; -1: half the hardware threads, at least one;
+                               // 0: none (studies are stored and queued, never run: for tests)
+  int max_queued = 16;         // studies waiting beyond this are refused (429 too-many-studies)
+  store::Retention retention;  // stored studies and database bytes (store/studies_store.h)
 };
 
 class StudyWorkers {
@@ -40,7 +41,8 @@ class StudyWorkers {
   StudyWorkers(const StudyWorkers&) = delete;
   StudyWorkers& operator=(const StudyWorkers&) = delete;
 
-  // Stores and queues a study; ProblemError 429 when max_queued studies are waiting.
+  // Stores and queues a study, evicting the oldest ended studies beyond the retention limits;
+  // ProblemError 429 when max_queued studies are waiting, 507 when nothing can be evicted.
   std::int64_t submit(const studies::StudySpec& spec);
 
   // Cancels a queued or running study; waits (at most `wait`) for a running one to store what it

@@ -99,7 +99,8 @@ Database::Database(const std::string& path) : path_(path) {
         throw StoreError("database " + path + ": cannot enable WAL mode (journal_mode is '" + mode + "')");
     }
     // In WAL mode NORMAL never corrupts the file; a crash of the process loses nothing committed.
-    exec("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON;");
+    exec("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON; PRAGMA journal_size_limit=" +
+         std::to_string(kJournalSizeLimit) + ";");
     migrate();
   } catch (...) {
     sqlite3_close(db_);
@@ -139,6 +140,19 @@ std::string Database::integrity_check() {
 std::string Database::journal_mode() {
   auto st = prepare("PRAGMA journal_mode");
   return st.step() ? st.text(0) : "";
+}
+
+std::int64_t Database::used_bytes() {
+  auto st = prepare(
+      "SELECT (page_count - freelist_count) * page_size FROM pragma_page_count(), pragma_freelist_count(), "
+      "pragma_page_size()");
+  return st.step() ? st.integer(0) : 0;
+}
+
+bool Database::checkpoint_truncate() {
+  // Columns: busy (1 when it could not finish), WAL frames, frames checkpointed.
+  auto st = prepare("PRAGMA wal_checkpoint(TRUNCATE)");
+  return st.step() && st.integer(0) == 0;
 }
 
 void Database::migrate() {

@@ -52,6 +52,9 @@ class Database {
  public:
   // How long a statement waits for another connection's lock before failing.
   static constexpr int kBusyTimeoutMs = 5000;
+  // The WAL file is truncated to this size whenever a checkpoint has emptied it
+  // (PRAGMA journal_size_limit), so one big write does not leave a big file behind.
+  static constexpr std::int64_t kJournalSizeLimit = 4 << 20;
 
   // Opens (creating the file if needed), enables WAL, and applies the pending migrations in
   // one transaction. Throws StoreError, also when the file's schema is newer than this build.
@@ -70,6 +73,11 @@ class Database {
   std::string integrity_check();
   // "wal" once opened (PRAGMA journal_mode).
   std::string journal_mode();
+  // Bytes of the pages in use (the file's pages less the free list): what the data takes.
+  std::int64_t used_bytes();
+  // PRAGMA wal_checkpoint(TRUNCATE): copies the WAL into the database and truncates it to zero
+  // bytes; false when a reader or writer kept it from finishing (nothing is lost, it is retried).
+  bool checkpoint_truncate();
 
   const std::string& path() const { return path_; }
 

@@ -11,8 +11,8 @@ struct ResultCache::Reader {
   Statement select;
 };
 
-ResultCache::ResultCache(const std::string& path, std::int64_t max_rows)
-    : path_(path), writer_(path, std::string(engine_version()), max_rows), memory_(kMemoryBytes) {
+ResultCache::ResultCache(const std::string& path, std::int64_t max_rows, std::int64_t max_bytes)
+    : path_(path), writer_(path, std::string(engine_version()), max_rows, max_bytes), memory_(kMemoryBytes) {
   auto reader = std::make_unique<Reader>(path);
   auto count = reader->db.prepare("SELECT count(*) FROM results");
   filter_ = std::make_unique<KeyFilter>(static_cast<std::size_t>(count.step() ? count.integer(0) : 0));
@@ -99,12 +99,20 @@ void ResultCache::flush() {
   writer_.flush();
 }
 
-std::int64_t ResultCache::committed_rows() {
+std::int64_t ResultCache::count(const char* sql) {
   auto reader = acquire_reader();
-  auto st = reader->db.prepare("SELECT count(*) FROM results");
+  auto st = reader->db.prepare(sql);
   const std::int64_t n = st.step() ? st.integer(0) : 0;
   release_reader(std::move(reader));
   return n;
+}
+
+std::int64_t ResultCache::committed_rows() {
+  return count("SELECT count(*) FROM results");
+}
+
+std::int64_t ResultCache::committed_bytes() {
+  return count("SELECT coalesce(sum(size), 0) FROM results");
 }
 
 ResultCache::Stats ResultCache::stats() const {

@@ -36,6 +36,9 @@ class ResultCache : public ResultStore {
   // Rows the database keeps by default: the newest, the older ones are deleted as new ones are
   // committed.
   static constexpr std::int64_t kDefaultMaxRows = 1'000'000;
+  // Bytes of their keys, key texts and values the database keeps by default (the file takes
+  // about half as much again: the key index, page slack).
+  static constexpr std::int64_t kDefaultMaxBytes = std::int64_t{1} << 30;
 
   struct Stats {
     std::int64_t hits = 0, misses = 0;
@@ -48,8 +51,9 @@ class ResultCache : public ResultStore {
   };
 
   // Opens (and migrates) the database; drops results of other engine versions. The database
-  // keeps the `max_rows` results written last (>= 1).
-  explicit ResultCache(const std::string& path, std::int64_t max_rows = kDefaultMaxRows);
+  // keeps the `max_rows` results written last (>= 1), within `max_bytes` of keys and values.
+  explicit ResultCache(const std::string& path, std::int64_t max_rows = kDefaultMaxRows,
+                       std::int64_t max_bytes = kDefaultMaxBytes);
   ~ResultCache() override;  // commits what is queued
   ResultCache(const ResultCache&) = delete;
   ResultCache& operator=(const ResultCache&) = delete;
@@ -65,7 +69,8 @@ class ResultCache : public ResultStore {
   // Told of every failed read (the server logs it).
   void on_read_error(std::function<void(const std::string&)> f) { on_read_error_ = std::move(f); }
 
-  std::int64_t committed_rows();  // rows in the database
+  std::int64_t committed_rows();   // rows in the database
+  std::int64_t committed_bytes();  // their keys, key texts and values
   Stats stats() const;
   const std::string& path() const { return path_; }
 
@@ -74,6 +79,7 @@ class ResultCache : public ResultStore {
   std::unique_ptr<Reader> acquire_reader();
   void release_reader(std::unique_ptr<Reader> r);
   std::optional<std::string> read(const StoreKey& key);
+  std::int64_t count(const char* sql);  // one integer a query answers
 
   std::string path_;
   DurableWriter writer_;  // first: it opens and migrates the file

@@ -59,6 +59,24 @@ constexpr Migration kMigrations[] = {
       );
       CREATE INDEX results_by_engine ON results(engine);
     )sql"},
+    {6, R"sql(
+      -- The cache is bounded in bytes too (store/durable_writer.h): each row says what its key,
+      -- key text and value take, in a column before them, so the bound is kept by reading the
+      -- small columns only. A cache: the rows of version 5 are dropped.
+      DROP TABLE results;
+      CREATE TABLE results (
+        id        INTEGER PRIMARY KEY,
+        key       INTEGER NOT NULL UNIQUE, -- key_hash() of the canonical key, as a signed integer
+        size      INTEGER NOT NULL,        -- bytes of `bytes`, `canonical` and `result`
+        engine    TEXT NOT NULL,           -- engine_version() of the build that computed it
+        bytes     BLOB NOT NULL,           -- the canonical key, compared on every lookup
+        canonical TEXT NOT NULL,           -- key_text() of the key, for people
+        result    TEXT NOT NULL,           -- the value, exactly as stored
+        created   TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
+      );
+      CREATE INDEX results_by_engine ON results(engine);
+    )sql"},
+    {7, kStudyResultsMigrationSql},
 };
 
 }  // namespace

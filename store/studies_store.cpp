@@ -6,6 +6,8 @@
 #include <cerrno>
 #include <cstdlib>
 
+#include "core/design_key.h"  // key_hash
+
 namespace bikestab::store {
 
 namespace {
@@ -15,7 +17,11 @@ constexpr const char* kNow = "strftime('%Y-%m-%dT%H:%M:%fZ', 'now')";
 constexpr const char* kColumns =
     "id, kind, name, spec, status, done, total, cache_hits, attempts, coalesce(best, ''), best IS NOT NULL, "
     "coalesce(error, ''), error IS NOT NULL, created, coalesce(started, ''), started IS NOT NULL, "
-    "coalesce(finished, ''), finished IS NOT NULL, updated, result IS NOT NULL";
+    "coalesce(finished, ''), finished IS NOT NULL, updated, result IS NOT NULL OR result_id IS NOT NULL";
+// The states a study ends in; an ended study may be deleted once its result is stored.
+constexpr const char* kEnded = "status IN ('succeeded', 'failed', 'cancelled') AND finished IS NOT NULL";
+// A result this large is followed by a truncating checkpoint: the WAL holds a copy of it.
+constexpr std::size_t kBigWriteBytes = Database::kJournalSizeLimit;
 
 std::optional<std::string> maybe(const Statement& st, int text, int present) {
   if (st.integer(present) == 0) return std::nullopt;
@@ -50,6 +56,28 @@ bool changed(Database& db, Statement& st) {
   return n.step() && n.integer(0) > 0;
 }
 
+// BEGIN IMMEDIATE ... COMMIT around `f`, rolled back when it throws.
+template <typename F>
+auto in_transaction(Database& db, F&& f) {
+  db.exec("BEGIN IMMEDIATE");
+  try {
+    auto out = f();
+    db.exec("COMMIT");
+    return out;
+  } catch (...) {
+    try {
+      db.exec("ROLLBACK");
+    } catch (const StoreError&) {
+      // no transaction left open: nothing to undo
+    }
+    throw;
+  }
+}
+
+std::string bytes_text(std::int64_t n) {
+  return std::to_string(n) + " bytes";
+}
+
 // UPDATE studies SET <set>, updated = now WHERE id = ? AND <where>; whether it changed the row.
 bool transition(Database& db, const std::string& set, const std::string& where, std::int64_t id) {
   auto st = db.prepare("UPDATE studies SET " + set + ", updated = " + kNow + " WHERE id = ? AND " + where);
@@ -76,7 +104,49 @@ bool owner_alive(const std::string& owner, std::int64_t seconds_since_update) {
 
 }  // namespace
 
-StudiesStore::StudiesStore(const std::string& path) : db_(path) {}
+StudiesStore::StudiesStore(const std::string& path, Retention retention) : db_(path), retention_(retention) {
+  if (retention_.max_studies < 1 || retention_.max_bytes < 1)
+    throw StoreError("the studies' retention limits must be at least 1 (max_studies " +
+                     std::to_string(retention_.max_studies) + ", max_bytes " + std::to_string(retention_.max_bytes) +
+                     ")");
+}
+
+void StudiesStore::delete_study(std::int64_t id) {
+  std::int64_t result_id = 0;
+  {
+    auto st = db_.prepare("SELECT coalesce(result_id, 0) FROM studies WHERE id = ?");
+    st.bind(1, id);
+    if (st.step()) result_id = st.integer(0);
+  }
+  db_.prepare("DELETE FROM studies WHERE id = ?").bind(1, id).step();
+  // The document goes with its last study.
+  if (result_id != 0)
+    db_.prepare("DELETE FROM study_results WHERE id = ? AND NOT EXISTS (SELECT 1 FROM studies WHERE result_id = ?)")
+        .bind(1, result_id)
+        .bind(2, result_id)
+        .step();
+}
+
+bool StudiesStore::evict_oldest(std::int64_t keep, const std::string& why) {
+  auto st = db_.prepare(std::string("SELECT id FROM studies WHERE ") + kEnded + " AND id <> ? ORDER BY id LIMIT 1");
+  st.bind(1, keep);
+  if (!st.step()) return false;
+  const std::int64_t id = st.integer(0);
+  delete_study(id);
+  if (on_evict_) on_evict_(id, why);
+  return true;
+}
+
+bool StudiesStore::remove(std::int64_t id) {
+  std::lock_guard lock(mutex_);
+  return in_transaction(db_, [&] {
+    auto st = db_.prepare(std::string("SELECT 1 FROM studies WHERE id = ? AND ") + kEnded);
+    st.bind(1, id);
+    if (!st.step()) return false;
+    delete_study(id);
+    return true;
+  });
+}
 
 const std::string& StudiesStore::this_process() {
   static const std::string id = host_name() + " " + std::to_string(getpid());
@@ -86,15 +156,31 @@ const std::string& StudiesStore::this_process() {
 std::int64_t StudiesStore::create(std::string_view kind, std::string_view name, std::string_view spec,
                                   std::int64_t total) {
   std::lock_guard lock(mutex_);
-  db_.prepare("INSERT INTO studies(kind, name, spec, status, total) VALUES (?, ?, ?, 'queued', ?)")
-      .bind(1, kind)
-      .bind(2, name)
-      .bind(3, spec)
-      .bind(4, total)
-      .step();
-  auto st = db_.prepare("SELECT last_insert_rowid()");
-  st.step();
-  return st.integer(0);
+  return in_transaction(db_, [&] {
+    auto count = [&] {
+      auto st = db_.prepare("SELECT count(*) FROM studies");
+      return st.step() ? st.integer(0) : 0;
+    };
+    const std::int64_t need = static_cast<std::int64_t>(spec.size() + name.size());
+    while (count() >= retention_.max_studies)
+      if (!evict_oldest(0, "max_studies"))
+        throw StorageFull("the database holds " + std::to_string(count()) + " studies, the limit is " +
+                          std::to_string(retention_.max_studies) +
+                          ", and none has ended to make room (cancel one, or raise the limit)");
+    while (db_.used_bytes() + need > retention_.max_bytes)
+      if (!evict_oldest(0, "max_bytes"))
+        throw StorageFull("the database uses " + bytes_text(db_.used_bytes()) + " of its limit of " +
+                          bytes_text(retention_.max_bytes) + " and no ended study is left to delete");
+    db_.prepare("INSERT INTO studies(kind, name, spec, status, total) VALUES (?, ?, ?, 'queued', ?)")
+        .bind(1, kind)
+        .bind(2, name)
+        .bind(3, spec)
+        .bind(4, total)
+        .step();
+    auto st = db_.prepare("SELECT last_insert_rowid()");
+    st.step();
+    return st.integer(0);
+  });
 }
 
 std::optional<StudyRow> StudiesStore::get(std::int64_t id) {
@@ -116,10 +202,18 @@ std::vector<StudyRow> StudiesStore::list(std::int64_t limit) {
 
 std::optional<std::string> StudiesStore::result(std::int64_t id) {
   std::lock_guard lock(mutex_);
-  auto st = db_.prepare("SELECT result FROM studies WHERE id = ? AND result IS NOT NULL");
+  // Rows of before migration 7 hold their whole document in `result`.
+  auto st = db_.prepare(
+      "SELECT r.document IS NOT NULL, coalesce(r.document, s.result), coalesce(s.statistics, '{}') FROM studies s "
+      "LEFT JOIN study_results r ON r.id = s.result_id WHERE s.id = ? AND (s.result_id IS NOT NULL OR s.result IS "
+      "NOT NULL)");
   st.bind(1, id);
   if (!st.step()) return std::nullopt;
-  return st.text(0);
+  std::string out = st.text(1);
+  if (st.integer(0) == 0) return out;
+  out.pop_back();  // the closing brace of a non-empty object
+  out.append(",\"statistics\":").append(st.text(2)).push_back('}');
+  return out;
 }
 
 std::int64_t StudiesStore::count(std::string_view status) {
@@ -155,15 +249,58 @@ void StudiesStore::progress(std::int64_t id, std::int64_t done, std::string_view
 }
 
 bool StudiesStore::finish(std::int64_t id, std::string_view status, std::int64_t done, std::string_view best,
-                          std::int64_t cache_hits, std::string_view result, std::string_view error) {
+                          std::int64_t cache_hits, std::string_view document, std::string_view statistics,
+                          std::string_view error) {
   std::lock_guard lock(mutex_);
-  auto st =
-      db_.prepare(std::string("UPDATE studies SET status = CASE status WHEN 'cancelled' THEN 'cancelled' ELSE ? END, "
-                              "done = ?, best = NULLIF(?, ''), cache_hits = ?, result = NULLIF(?, ''), "
-                              "error = NULLIF(?, ''), finished = coalesce(finished, ") +
-                  kNow + "), updated = " + kNow + " WHERE id = ? AND status IN ('running', 'cancelled')");
-  st.bind(1, status).bind(2, done).bind(3, best).bind(4, cache_hits).bind(5, result).bind(6, error).bind(7, id);
-  return changed(db_, st);
+  bool stored_big = false;
+  const bool ok = in_transaction(db_, [&] {
+    {
+      auto st = db_.prepare("SELECT 1 FROM studies WHERE id = ? AND status IN ('running', 'cancelled')");
+      st.bind(1, id);
+      if (!st.step()) return false;
+    }
+    std::string final_status(status), final_error(error);
+    std::int64_t result_id = 0;
+    if (!document.empty()) {
+      const auto hash = static_cast<std::int64_t>(key_hash(document));
+      auto same = db_.prepare("SELECT id FROM study_results WHERE hash = ? AND document = ?");
+      same.bind(1, hash).bind(2, document);
+      if (same.step()) result_id = same.integer(0);
+    }
+    if (!document.empty() && result_id == 0) {
+      const auto need = static_cast<std::int64_t>(document.size() + statistics.size() + best.size());
+      // (Nothing is evicted for a document larger than the whole limit.)
+      while (need <= retention_.max_bytes && db_.used_bytes() + need > retention_.max_bytes &&
+             evict_oldest(id, "max_bytes")) {
+      }
+      if (db_.used_bytes() + need > retention_.max_bytes) {
+        final_status = "failed";
+        final_error = "its result (" + bytes_text(need) + ") does not fit: the database uses " +
+                      bytes_text(db_.used_bytes()) + " of its limit of " + bytes_text(retention_.max_bytes) +
+                      " and no ended study is left to delete";
+      } else {
+        db_.prepare("INSERT INTO study_results(hash, document) VALUES (?, ?)")
+            .bind(1, static_cast<std::int64_t>(key_hash(document)))
+            .bind(2, document)
+            .step();
+        auto last = db_.prepare("SELECT last_insert_rowid()");
+        last.step();
+        result_id = last.integer(0);
+        stored_big = document.size() >= kBigWriteBytes;
+      }
+    }
+    auto st = db_.prepare(std::string("UPDATE studies SET status = CASE status WHEN 'cancelled' THEN 'cancelled' "
+                                      "ELSE ? END, done = ?, best = NULLIF(?, ''), cache_hits = ?, result = NULL, "
+                                      "result_id = NULLIF(?, 0), statistics = NULLIF(?, ''), error = NULLIF(?, ''), "
+                                      "finished = coalesce(finished, ") +
+                          kNow + "), updated = " + kNow + " WHERE id = ?");
+    st.bind(1, final_status).bind(2, done).bind(3, best).bind(4, cache_hits).bind(5, result_id);
+    st.bind(6, result_id != 0 ? statistics : std::string_view()).bind(7, final_error).bind(8, id);
+    return changed(db_, st);
+  });
+  // The WAL holds a copy of a big document: copy it into the file and empty the WAL now.
+  if (stored_big) db_.checkpoint_truncate();
+  return ok;
 }
 
 bool StudiesStore::cancel(std::int64_t id) {

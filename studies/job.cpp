@@ -27,7 +27,7 @@ JobReport run_stored_study(std::int64_t id, const JobOptions& options) {
     spec = parse_study_spec(json::parse(row->spec));
   } catch (const std::exception& e) {
     report = {JobOutcome::failed, std::string("the stored spec is no longer valid: ") + e.what()};
-    db.finish(id, "failed", 0, "", 0, "", report.error);
+    db.finish(id, "failed", 0, "", 0, "", "", report.error);
     return report;
   }
 
@@ -57,7 +57,7 @@ JobReport run_stored_study(std::int64_t id, const JobOptions& options) {
     summary = run_study(spec, so);
   } catch (const std::exception& e) {
     report = {JobOutcome::failed, e.what()};
-    db.finish(id, "failed", 0, "", 0, "", report.error);
+    db.finish(id, "failed", 0, "", 0, "", "", report.error);
     return report;
   }
 
@@ -66,7 +66,11 @@ JobReport run_stored_study(std::int64_t id, const JobOptions& options) {
     db.requeue(id);
     return {JobOutcome::requeued, {}};
   }
-  const json result = result_to_json(spec, summary);
+  json result = result_to_json(spec, summary);
+  // The document without this run's cache statistics is a function of the spec: stored once
+  // however many studies compute it (store/studies_store.h); the statistics stay in the row.
+  const std::string statistics = result["statistics"].dump();
+  result.erase("statistics");
   std::string best;
   if (spec.kind == Kind::optimise && summary.best) best = design_summary(spec, *summary.best).dump();
   if (spec.kind == Kind::sweep && summary.best_point) best = result["best"].dump();
@@ -80,7 +84,7 @@ JobReport run_stored_study(std::int64_t id, const JobOptions& options) {
   } else {
     report.outcome = JobOutcome::succeeded;
   }
-  db.finish(id, status, summary.evaluations, best, summary.cache.hits, result.dump(), report.error);
+  db.finish(id, status, summary.evaluations, best, summary.cache.hits, result.dump(), statistics, report.error);
   return report;
 }
 
