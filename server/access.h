@@ -31,9 +31,9 @@ struct Response;
 namespace bikestab::server {
 
 struct AccessOptions {
-  std::string token;                       // the bearer token; empty: none (loopback only)
-  std::vector<std::string> allowed_hosts;  // Host names beside the loopback names (no port)
-  std::vector<std::string> cors_origins;   // origins allowed cross-origin ("https://a.example")
+  std::string token = {};                       // the bearer token; empty: none (loopback only)
+  std::vector<std::string> allowed_hosts = {};  // Host names beside the loopback names (no port)
+  std::vector<std::string> cors_origins = {};   // origins allowed cross-origin ("https://a.example")
 };
 
 // The headers of a request the checks read (nullopt: absent).

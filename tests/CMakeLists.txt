@@ -13,3 +13,6 @@ target_compile_definitions(studies_test PRIVATE BIKESTAB_EXAMPLES_DIR="${PROJECT
 # The one input boundary through the CLI, the API and study specs.
 bikestab_add_test(boundary_test SOURCES boundary_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
 add_dependencies(boundary_test bikestab)
+# Access control and retention (docs/SECURITY.md): real servers, real SQLite files.
+bikestab_add_test(security_test SOURCES security_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
+add_dependencies(security_test bikestab)  # runs `bikestab serve` and `bikestab study delete`

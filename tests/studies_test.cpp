@@ -1200,7 +1200,12 @@ TEST_F(StudyApi, ErrorsAreProblemDocuments) {
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 200);
   EXPECT_EQ(json::parse(r->body)["status"], "cancelled");
-  EXPECT_EQ(client->Delete("/api/v1/studies/1")->status, 200);  // idempotent
+  // A second DELETE deletes the cancelled study; a third finds nothing.
+  r = client->Delete("/api/v1/studies/1");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  EXPECT_EQ(json::parse(r->body), json({{"id", 1}, {"deleted", true}}));
+  EXPECT_EQ(client->Delete("/api/v1/studies/1")->status, 404);
   EXPECT_EQ(post(must_show_optimisation())->status, 202);
 
   for (const char* path :
@@ -1244,13 +1249,14 @@ TEST_F(StudyApi, CancelStopsARunningStudyAndKeepsWhatItComputed) {
   EXPECT_EQ(result["history"]["objective"].size(), static_cast<std::size_t>(done));
   EXPECT_TRUE(result["best"].is_object());
   EXPECT_EQ(status(id)["progress"]["done"], done);
-  // A finished study cannot be cancelled.
+  // A finished study is deleted, its result with it.
   const std::int64_t small = json::parse(post(must_show_optimisation(20))->body)["id"];
   wait_until_ended(small);
   r = client->Delete(("/api/v1/studies/" + std::to_string(small)).c_str());
   ASSERT_TRUE(r);
-  EXPECT_EQ(r->status, 409);
-  EXPECT_EQ(json::parse(r->body)["type"], "/problems/study-finished");
+  EXPECT_EQ(r->status, 200);
+  EXPECT_EQ(json::parse(r->body), json({{"id", small}, {"deleted", true}}));
+  EXPECT_EQ(client->Get(("/api/v1/studies/" + std::to_string(small) + "/result").c_str())->status, 404);
 }
 
 TEST_F(StudyApi, DocumentedExampleIsAccepted) {

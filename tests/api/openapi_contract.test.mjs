@@ -31,7 +31,13 @@ const DOC_ID = 'bikestab:openapi.json';
 const LONG_URI_PAD = 'a'.repeat(9000);  // beyond the server's 8192-byte URI limit
 // Documented statuses that this test does not produce on purpose: 500 (a bug of ours) and
 // 202 on DELETE (a running study that did not stop within a second).
-const NOT_PRODUCED = new Set(['* 500', 'delete /api/v1/studies/{id} 202']);
+// 401, 403 and 507 on the studies' writes need a server with a token, a foreign page, a full
+// database: tests/security_test.cpp produces each against a real server.
+const NOT_PRODUCED = new Set([
+  '* 500', 'delete /api/v1/studies/{id} 202',
+  'post /api/v1/studies 401', 'delete /api/v1/studies/{id} 401',
+  'post /api/v1/studies 403', 'delete /api/v1/studies/{id} 403', 'post /api/v1/studies 507',
+]);
 
 const watchdog = setTimeout(() => {
   console.error(`openapi_contract: still running after ${WATCHDOG_MS / 1000} s; giving up`);
@@ -392,11 +398,13 @@ describe('OpenAPI contract of bikestab serve', { concurrency: false }, () => {
       assert.equal(end.status, 'succeeded', JSON.stringify(end));
       const result = await call('get', `/api/v1/studies/${s.id}/result`, { expect: 200 });
       assert.equal(result.data.kind, s.kind);
-      const done = await call('delete', `/api/v1/studies/${s.id}`, { expect: 409 });
-      assert.equal(done.data.type, '/problems/study-finished');
     }
     const list = await call('get', '/api/v1/studies', { expect: 200 });
     assert.deepEqual(list.data.slice(0, 2).map((s) => s.id), [optimise.id, sweep.id], 'newest first');
+    // an ended study is deleted with its result
+    const gone = await call('delete', `/api/v1/studies/${optimise.id}`, { expect: 200 });
+    assert.deepEqual(gone.data, { id: optimise.id, deleted: true });
+    await call('get', `/api/v1/studies/${optimise.id}`, { expect: 404 });
 
     // unknown ids, wrong methods, invalid specs
     for (const id of ['999999', 'abc', '0']) {
@@ -442,11 +450,11 @@ describe('OpenAPI contract of bikestab serve', { concurrency: false }, () => {
       }
     }
     for (const id of ids) assert.equal((await waitEnded(id)).status, 'cancelled');
-    const again = await call('delete', `/api/v1/studies/${ids[0]}`, { expect: 200 });
-    assert.equal(again.data.status, 'cancelled', 'cancelling a cancelled study answers 200');
     // the first one ran (it keeps what it computed) or not: 200 or 409, both documented
     await call('get', `/api/v1/studies/${ids[ids.length - 1]}/result`, { expect: [200, 409] });
     await call('get', `/api/v1/studies/${ids[0]}/result`, { expect: [200, 409] });
+    const again = await call('delete', `/api/v1/studies/${ids[0]}`, { expect: 200 });
+    assert.deepEqual(again.data, { id: ids[0], deleted: true }, 'deleting a cancelled study');
     await call('get', '/api/v1/studies', { expect: 200 });
   });
 
