@@ -22,6 +22,8 @@ constexpr const char* kColumns =
 constexpr const char* kEnded = "status IN ('succeeded', 'failed', 'cancelled') AND finished IS NOT NULL";
 // A result this large is followed by a truncating checkpoint: the WAL holds a copy of it.
 constexpr std::size_t kBigWriteBytes = Database::kJournalSizeLimit;
+// What a row takes beyond its texts (columns, header, timestamps), rounded up.
+constexpr std::size_t kRowOverhead = 512;
 
 std::optional<std::string> maybe(const Statement& st, int text, int present) {
   if (st.integer(present) == 0) return std::nullopt;
@@ -161,7 +163,9 @@ std::int64_t StudiesStore::create(std::string_view kind, std::string_view name, 
       auto st = db_.prepare("SELECT count(*) FROM studies");
       return st.step() ? st.integer(0) : 0;
     };
-    const std::int64_t need = static_cast<std::int64_t>(spec.size() + name.size());
+    // Room for the row and for one rewrite of it (a progress update writes the row anew before
+    // its old pages are free).
+    const auto need = 2 * static_cast<std::int64_t>(spec.size() + name.size() + kRowOverhead);
     while (count() >= retention_.max_studies)
       if (!evict_oldest(0, "max_studies"))
         throw StorageFull("the database holds " + std::to_string(count()) + " studies, the limit is " +
@@ -268,7 +272,14 @@ bool StudiesStore::finish(std::int64_t id, std::string_view status, std::int64_t
       if (same.step()) result_id = same.integer(0);
     }
     if (!document.empty() && result_id == 0) {
-      const auto need = static_cast<std::int64_t>(document.size() + statistics.size() + best.size());
+      // The document, and the row written anew beside its old pages.
+      auto row_bytes = db_.prepare(
+          "SELECT length(CAST(spec AS BLOB)) + length(CAST(name AS BLOB)) FROM studies "
+          "WHERE id = ?");
+      row_bytes.bind(1, id);
+      const std::int64_t row = row_bytes.step() ? row_bytes.integer(0) : 0;
+      const auto need = static_cast<std::int64_t>(document.size()) +
+                        2 * (row + static_cast<std::int64_t>(statistics.size() + best.size() + kRowOverhead));
       // (Nothing is evicted for a document larger than the whole limit.)
       while (need <= retention_.max_bytes && db_.used_bytes() + need > retention_.max_bytes &&
              evict_oldest(id, "max_bytes")) {

@@ -674,8 +674,12 @@ TEST_F(RealServer, HundredStudiesStayWithinTheDatabaseLimit) {
   EXPECT_EQ(json::parse(r->body)["points"].size(), 40000u);
   largest_file = std::max(largest_file, file_size(path));
 
-  EXPECT_LE(largest_file, kLimit);
   store::Database db(path);
+  std::printf("largest file %lld of %lld bytes, %lld in use, WAL %lld bytes, %zu studies kept\n",
+              static_cast<long long>(largest_file), static_cast<long long>(kLimit),
+              static_cast<long long>(db.used_bytes()), static_cast<long long>(file_size(path + "-wal")),
+              json::parse(client->Get("/api/v1/studies")->body).size());
+  EXPECT_LE(largest_file, kLimit);
   EXPECT_LE(db.used_bytes(), kLimit);
   EXPECT_LE(file_size(path + "-wal"), store::Database::kJournalSizeLimit);
   // Evicted oldest first: the survivors are the newest, each with its result.
