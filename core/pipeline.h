@@ -21,7 +21,12 @@
 //                                        (a multibody band still reuses its cached matrices)
 //   eigenvalues at one speed   not       ~0.3 us
 //   sweep                      cached    grows with the speeds (~0.7 us a speed, computed and
-//                                        written); the page asks for hundreds
+//                                        written); the page asks for hundreds; one entry per
+//                                        request, so a repeated request stores nothing again
+//   study result document      not here  ~9.9 MB for a 40,000-point sweep: stored once per
+//                                        distinct document with the studies
+//                                        (store/studies_store.h), as a repeated study
+//                                        computes the same one (only its statistics differ)
 // Where a study evaluation and an API request compute the same thing (the linearisation of a
 // multibody design) they share its entry.
 #pragma once

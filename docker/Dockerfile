@@ -2,6 +2,13 @@
 #   docker build -f docker/Dockerfile -t bikestab .
 # The build stage runs the same commands as a developer machine (scripts/deps.sh, then the
 # CMake build through scripts/build.sh), so what CI tests is what the image runs.
+#
+# The server listens on 0.0.0.0 inside the container, beyond loopback, so it needs a bearer
+# token for its write routes (docs/SECURITY.md) and refuses to start without one. It reads it
+# from /run/secrets/bikestab_token: a compose secret (docker/compose.yaml), or
+#   openssl rand -hex 32 > token
+#   docker run -v "$PWD/token:/run/secrets/bikestab_token:ro" -p 127.0.0.1:8080:8080 bikestab
+# Reads stay public; put TLS in front (the compose file's proxy) before exposing it.
 
 FROM debian:12 AS build
 WORKDIR /src
@@ -24,4 +31,5 @@ EXPOSE 8080
 HEALTHCHECK --interval=30s --timeout=3s --start-period=5s \
   CMD curl -fsS http://127.0.0.1:8080/api/v1/health || exit 1
 CMD ["bikestab", "serve", "--host", "0.0.0.0", "--port", "8080", \
-     "--db", "/var/lib/bikestab/bikestab.db", "--web", "/usr/share/bikestab/web"]
+     "--db", "/var/lib/bikestab/bikestab.db", "--web", "/usr/share/bikestab/web", \
+     "--token-file", "/run/secrets/bikestab_token"]
