@@ -70,12 +70,14 @@ bool cors_allowed(const AccessOptions& o, std::string_view origin) {
   return std::find(o.cors_origins.begin(), o.cors_origins.end(), origin) != o.cors_origins.end();
 }
 
-// The origin of a page served by this server under the Host the request names.
+// The origin of a page served by this server under the Host the request names. A Host without
+// a port (a proxy that forwards only the name, nginx's $host) is matched by the origin's name.
 bool same_origin(std::string_view origin, std::string_view host) {
-  for (std::string_view scheme : {"http://", "https://"})
-    if (origin.size() == scheme.size() + host.size() && iequal(origin.substr(0, scheme.size()), scheme) &&
-        iequal(origin.substr(scheme.size()), host))
-      return true;
+  for (std::string_view scheme : {"http://", "https://"}) {
+    if (origin.size() <= scheme.size() || !iequal(origin.substr(0, scheme.size()), scheme)) continue;
+    const std::string_view authority = origin.substr(scheme.size());
+    return iequal(authority, host) || (host_name_of(host) == host && iequal(host_name_of(authority), host));
+  }
   return false;
 }
 
@@ -223,6 +225,8 @@ bool apply_access(const AccessOptions& o, std::string_view listen_host, const ht
     res.status = d.refusal->status;
     res.body = problem_body(*d.refusal, req.path);
     res.set_header("Content-Type", "application/problem+json");
+    // Refused before its body was read: the connection cannot carry another request.
+    res.set_header("Connection", "close");
     return true;
   }
   if (d.preflight) {

@@ -141,11 +141,14 @@ TEST(Cli, HelpForTheProgramAndEveryCommand) {
       {"sweep", {"--bike", "--model", "--from", "--to", "--step", "--json", "--csv"}},
       {"matrices", {"--bike", "--model", "--json", "--csv"}},
       {"convert", {"--bike", "--to", "--json", "--csv"}},
-      {"serve", {"--host", "--port", "--db", "--threads", "--web", "--cache-rows"}},
-      {"study", {"run", "list", "show"}},
+      {"serve",
+       {"--host", "--port", "--db", "--threads", "--web", "--cache-rows", "--cache-bytes", "--max-studies",
+        "--max-db-bytes", "--token-file", "--allow-host", "--cors-origin"}},
+      {"study", {"run", "list", "show", "delete"}},
       {"study run", {"SPEC", "--db", "--json"}},
       {"study list", {"--db", "--json", "--csv"}},
       {"study show", {"ID", "--db", "--json"}},
+      {"study delete", {"ID", "--db"}},
   };
   for (const auto& [cmd, names] : flags) {
     const CliRun r = run(cmd + " --help");

@@ -227,6 +227,12 @@ TEST(AccessRules, BrowserWritesFromForeignPagesAreRefused) {
   }
   rq.origin = "https://bikes.example.org";
   EXPECT_FALSE(check_access({.cors_origins = {"https://bikes.example.org"}}, "127.0.0.1", rq).refusal);
+  // Behind a proxy that forwards the name only (Host without a port), the page's name is matched.
+  AccessRequest proxied = request("DELETE", "/api/v1/studies/1", "bikes.example.org");
+  proxied.origin = "https://bikes.example.org:8443";
+  EXPECT_FALSE(check_access({.allowed_hosts = {"bikes.example.org"}}, "0.0.0.0", proxied).refusal);
+  proxied.origin = "https://evil.example:8443";
+  EXPECT_EQ(check_access({.allowed_hosts = {"bikes.example.org"}}, "0.0.0.0", proxied).refusal->status, 403);
   // A read from a foreign page is answered (without a CORS grant the browser withholds it).
   AccessRequest read = request("POST", "/api/v1/band", "127.0.0.1:8080");
   read.origin = "http://evil.example";
