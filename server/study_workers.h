@@ -27,9 +27,9 @@
 namespace bikestab::server {
 
 struct StudyWorkerOptions {
-  int workers = -1;            // threads running studies; -1: half the hardware threads, at least one;
-                               // 0: none (studies are stored and queued, never run: for tests)
-  int max_queued = 16;         // studies waiting beyond this are refused (429 too-many-studies)
+  int workers = -1;                 // threads running studies; -1: half the hardware threads, at least one;
+                                    // 0: none (studies are stored and queued, never run: for tests)
+  int max_queued = 16;              // studies waiting beyond this are refused (429 too-many-studies)
   store::Retention retention = {};  // stored studies and database bytes (store/studies_store.h)
 };
 
