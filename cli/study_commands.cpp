@@ -4,12 +4,20 @@
 //
 // `study run` runs in the foreground: a progress bar on stderr when it is a terminal, a plain
 // line per tenth of the evaluations otherwise; Ctrl-C cancels (the study keeps what it computed).
+//
+// Sharded (docs/STUDIES.md, "Sharding"): `study run SPEC --shard K/N --db SHARD.db` computes
+// shard K of N into its own file (resuming it when the file already holds part of it), `--shards N`
+// takes K from SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX; `study status SHARD.db...` shows each
+// shard's progress and the whole; `study merge OUT.db SHARD.db...` stores the merged study in OUT.db.
+// A shard file that cannot be used (another spec, a duplicate, a missing or incomplete shard) is
+// refused by name: exit status 4.
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -17,6 +25,7 @@
 #include "cli/command.h"
 #include "server/server.h"
 #include "studies/job.h"
+#include "studies/shard.h"
 
 namespace bikestab::cli {
 namespace {
@@ -38,10 +47,10 @@ json read_spec_file(const std::string& path) {
   return std::move(*doc);
 }
 
-studies::StudySpec parse_spec_file(const std::string& path) {
+studies::StudySpec parse_spec_file(const std::string& path, std::size_t max_grid_points = studies::kMaxGridPoints) {
   const json doc = read_spec_file(path);
   try {
-    return studies::parse_study_spec(doc);
+    return studies::parse_study_spec(doc, max_grid_points);
   } catch (const ValidationError& e) {
     FieldErrors errors;
     errors.add(e, path + ": ");
@@ -182,9 +191,189 @@ struct StudyOptions {
   std::string id;    // show: ID
   std::string db = server::Options{}.db_path;
   OutputFlags out;
+  std::string shard;               // run: --shard K/N
+  std::int64_t shards = 0;         // run: --shards N (K from the environment)
+  std::string merged;              // merge: OUT.db
+  std::vector<std::string> files;  // merge, status: SHARD.db...
 };
 
+// Refused shard files (exit 4): each problem on its line, naming its file.
+int refused(const std::string& command, const studies::ShardError& e) {
+  std::string text = e.what();
+  std::string indented = "  ";
+  for (const char c : text) indented += c == '\n' ? std::string("\n  ") : std::string(1, c);
+  std::fprintf(stderr, "bikestab study %s: refused:\n%s\n", command.c_str(), indented.c_str());
+  return 4;
+}
+
+std::int64_t non_negative(const std::string& text, const std::string& what) {
+  std::size_t used = 0;
+  long long v = -1;
+  try {
+    v = std::stoll(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || v < 0)
+    throw UsageError(what + " must be a non-negative integer, got '" + text + "'");
+  return v;
+}
+
+// --shard K/N, or --shards N with K from the scheduler's environment.
+studies::ShardId shard_of(const StudyOptions& a) {
+  if (!a.shard.empty()) {
+    const std::size_t slash = a.shard.find('/');
+    if (slash == std::string::npos) throw UsageError("--shard must be K/N (0 <= K < N), got '" + a.shard + "'");
+    const studies::ShardId id{non_negative(a.shard.substr(0, slash), "--shard's K"),
+                              non_negative(a.shard.substr(slash + 1), "--shard's N")};
+    if (id.count < 1 || id.index >= id.count) throw UsageError("--shard K/N needs 0 <= K < N, got '" + a.shard + "'");
+    return id;
+  }
+  std::optional<std::int64_t> k;
+  std::string from;
+  for (const char* var : {"SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"}) {
+    const char* v = std::getenv(var);  // NOLINT(concurrency-mt-unsafe): read before any thread starts
+    if (v == nullptr || *v == '\0') continue;
+    const std::int64_t x = non_negative(v, var);
+    if (k && *k != x) throw UsageError("--shards: " + from + " and " + var + " disagree on the shard's index");
+    k = x;
+    from = var;
+  }
+  if (!k)
+    throw UsageError(
+        "--shards N takes the shard's index K from SLURM_ARRAY_TASK_ID (sbatch --array=0-(N-1)) or "
+        "JOB_COMPLETION_INDEX (a Kubernetes Indexed Job); neither is set: give --shard K/N");
+  if (*k >= a.shards)
+    throw UsageError(from + " = " + std::to_string(*k) + " is not a shard of --shards " + std::to_string(a.shards) +
+                     " (0 <= K < N)");
+  return {*k, a.shards};
+}
+
+json shard_json(const std::string& path, const store::ShardHeader& h, std::int64_t done) {
+  const std::int64_t total = h.end - h.first;
+  return {{"file", path},
+          {"shard", h.shard},
+          {"shards", h.shards},
+          {"spec_hash", h.spec_hash},
+          {"items", {h.first, h.end}},
+          {"progress",
+           {{"done", done},
+            {"total", total},
+            {"fraction", total > 0 ? static_cast<double>(done) / static_cast<double>(total) : 1.0}}},
+          {"complete", done == total},
+          {"statistics",
+           {{"cache_hits", h.cache_hits}, {"cache_misses", h.cache_misses}, {"not_computed", h.not_computed}}},
+          {"updated", h.updated}};
+}
+
+std::string shard_line(const std::string& path, const store::ShardHeader& h, std::int64_t done) {
+  const std::int64_t total = h.end - h.first;
+  return "shard " + std::to_string(h.shard) + "/" + std::to_string(h.shards) + " of spec " + h.spec_hash +
+         ": grid points [" + std::to_string(h.first) + ", " + std::to_string(h.end) + "), " + std::to_string(done) +
+         "/" + std::to_string(total) +
+         (done == total ? " (complete)"
+                        : " (" + fmt("%.0f", 100.0 * static_cast<double>(done) / static_cast<double>(total)) + "%)") +
+         ", " + std::to_string(h.not_computed) + " not realisable, file " + path;
+}
+
+int study_run_shard(const StudyOptions& a) {
+  const studies::ShardId id = shard_of(a);
+  const studies::StudySpec spec = parse_spec_file(a.spec, studies::kMaxShardedGridPoints);  // exit 3
+  try {
+    studies::check_shardable(spec, id);
+  } catch (const ValidationError& e) {
+    FieldErrors errors;
+    errors.add(e, a.spec + ": ");
+    errors.throw_if_any();
+    throw;
+  }
+  if (a.db == server::Options{}.db_path)
+    throw UsageError("a shard is written to its own file: give --db SHARD.db (not the server's " + a.db + ")");
+  if (const auto dir = std::filesystem::path(a.db).parent_path(); !dir.empty())
+    std::filesystem::create_directories(dir);
+  store::ResultCache cache(a.db);
+  store::ShardFile file(a.db);
+  ProgressView view;
+  studies::ShardRunOptions o;
+  o.cache = &cache;
+  o.cancelled = [] { return g_interrupted != 0; };
+  o.on_progress = [&](const studies::Progress& p) { view.update(p); };
+  std::signal(SIGINT, on_sigint);
+  std::signal(SIGTERM, on_sigint);
+  studies::ShardRunReport r;
+  try {
+    r = studies::run_shard(spec, id, file, o);
+  } catch (const studies::ShardError& e) {
+    return refused("run", e);
+  }
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  view.finish();
+  cache.flush();
+  if (a.out.json) {
+    json j = shard_json(a.db, r.header, r.done);
+    j["resumed_at"] = r.resumed_at;
+    print_json(j);
+  } else {
+    std::cout << shard_line(a.db, r.header, r.done)
+              << (r.resumed_at > 0 ? ", resumed after " + std::to_string(r.resumed_at) : std::string()) << "\n";
+  }
+  return r.complete ? 0 : 130;
+}
+
+int study_merge(const StudyOptions& a) {
+  for (const auto& f : a.files)
+    if (std::filesystem::absolute(f) == std::filesystem::absolute(a.merged))
+      throw UsageError("OUT.db " + a.merged + " is also given as a shard");
+  if (const auto dir = std::filesystem::path(a.merged).parent_path(); !dir.empty())
+    std::filesystem::create_directories(dir);
+  store::StudiesStore out(a.merged);
+  std::int64_t id = 0;
+  try {
+    id = studies::merge_shards(a.files, out);
+  } catch (const studies::ShardError& e) {
+    return refused("merge", e);
+  }
+  const auto row = out.get(id);
+  if (a.out.json) {
+    print_json(studies::study_status_json(*row, false));
+    return 0;
+  }
+  const auto result = out.result(id);
+  std::cout << "merged " << a.files.size() << " shards into study " << id << " of " << a.merged << "\n";
+  print_result(studies::study_status_json(*row, false), json::parse(*result), std::cout);
+  return 0;
+}
+
+int study_status(const StudyOptions& a) {
+  std::vector<std::string> problems;
+  json list = json::array();
+  std::int64_t done = 0, total = 0;
+  std::optional<std::int64_t> shards;
+  for (const auto& f : a.files) {
+    try {
+      const studies::ShardStatus s = studies::shard_status(f);
+      list.push_back(shard_json(f, s.header, s.done));
+      if (!a.out.json) std::cout << shard_line(f, s.header, s.done) << "\n";
+      done += s.done;
+      total += s.header.end - s.header.first;
+      shards = s.header.shards;
+    } catch (const studies::ShardError& e) {
+      problems.emplace_back(e.what());
+    }
+  }
+  if (a.out.json) {
+    print_json(json{{"shards", list}, {"progress", {{"done", done}, {"total", total}}}, {"errors", problems}});
+  } else {
+    std::cout << "overall: " << done << "/" << total << " grid points in " << list.size() << " of "
+              << (shards ? std::to_string(*shards) : std::string("?")) << " shards\n";
+    for (const auto& p : problems) std::cerr << "bikestab study status: " << p << "\n";
+  }
+  return problems.empty() ? 0 : 4;
+}
+
 int study_run(const StudyOptions& a) {
+  if (!a.shard.empty() || a.shards > 0) return study_run_shard(a);
   const studies::StudySpec spec = parse_spec_file(a.spec);  // ValidationError: exit 3
   const std::string& path = a.db;
   if (const auto dir = std::filesystem::path(path).parent_path(); !dir.empty())
@@ -298,6 +487,29 @@ void add_study_commands(CLI::App& app) {
   run->add_option("SPEC", o->spec, "the study spec, a JSON file (docs/STUDIES.md)")->required()->type_name("SPEC.json");
   add_db_flag(*run, o->db);
   add_output_flags(*run, o->out, false);
+  auto* shard = run->add_option("--shard", o->shard,
+                                "compute shard K of N (0 <= K < N) of a sweep into its own --db file, or resume it "
+                                "(docs/STUDIES.md, Sharding)")
+                    ->type_name("K/N");
+  run->add_option("--shards", o->shards,
+                  "compute one of N shards, K from SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX (Slurm array, "
+                  "Kubernetes Indexed Job)")
+      ->type_name("N")
+      ->check(CLI::PositiveNumber)
+      ->excludes(shard);
+
+  CLI::App* merge = add_command(*study, "merge", "merge the shard files of a sharded study into one study of OUT.db",
+                                [o] { return study_merge(*o); });
+  merge->add_option("OUT", o->merged, "the database that receives the merged study (a server's too)")
+      ->required()
+      ->type_name("OUT.db");
+  merge->add_option("SHARDS", o->files, "every shard file of the study, each once")->required()->type_name("SHARD.db");
+  add_output_flags(*merge, o->out, false);
+
+  CLI::App* status =
+      add_command(*study, "status", "the progress of shard files, each and in all", [o] { return study_status(*o); });
+  status->add_option("SHARDS", o->files, "shard files")->required()->type_name("SHARD.db");
+  add_output_flags(*status, o->out, false);
 
   CLI::App* list =
       add_command(*study, "list", "the studies in the database, newest first", [o] { return study_list(*o); });

@@ -13,6 +13,13 @@ inline constexpr double kMaxSpeed = 100.0;
 inline constexpr std::size_t kMaxSweepSpeeds = 20'000;
 // Grid points of one study sweep (the product of its axes' lengths).
 inline constexpr std::size_t kMaxGridPoints = 40'000;
+// A sweep run in shards (`bikestab study run --shard K/N`, docs/STUDIES.md "Sharding"): the
+// limits are per shard, each shard one process with its own file. A shard evaluates at most
+// kMaxShardItems grid points (as many as one optimisation's evaluations), and the whole grid has
+// at most kMaxShardedGridPoints (the merged result holds every point, ~250 bytes each). The API
+// never takes a sharded study: a request keeps kMaxGridPoints.
+inline constexpr std::size_t kMaxShardItems = 100'000;
+inline constexpr std::size_t kMaxShardedGridPoints = 1'000'000;
 // Evaluations of one optimisation.
 inline constexpr int kMaxEvaluations = 100'000;
 // Characters of a study's name.

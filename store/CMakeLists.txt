@@ -8,6 +8,7 @@ add_library(bikestab_store
   durable_writer.cpp
   result_cache.cpp
   studies_store.cpp
+  shard_store.cpp
 )
 add_library(bikestab::store ALIAS bikestab_store)
 target_link_libraries(bikestab_store PUBLIC bikestab::core PRIVATE SQLite::SQLite3 Threads::Threads)

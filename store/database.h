@@ -35,11 +35,14 @@ class Statement {
 
   Statement& bind(int index, std::string_view text);
   Statement& bind(int index, std::int64_t value);
+  Statement& bind_real(int index, double value);            // an IEEE double, stored and read back exactly (REAL)
   Statement& bind_blob(int index, std::string_view bytes);  // any bytes, compared exactly
   bool step();                                              // true while a row is available; throws on error
   std::string text(int column) const;
   std::string blob(int column) const;
   std::int64_t integer(int column) const;
+  double real(int column) const;
+  bool is_null(int column) const;
   void reset();  // ready for new bindings
 
  private:

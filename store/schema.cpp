@@ -1,5 +1,6 @@
 #include "store/schema.h"
 
+#include "store/shard_store.h"
 #include "store/studies_store.h"
 
 namespace bikestab::store {
@@ -59,6 +60,7 @@ constexpr Migration kMigrations[] = {
       );
       CREATE INDEX results_by_engine ON results(engine);
     )sql"},
+    {6, kShardMigrationSql},
 };
 
 }  // namespace

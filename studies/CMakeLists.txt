@@ -6,6 +6,7 @@ add_library(bikestab_studies
   nlopt_adapter.cpp
   runner.cpp
   job.cpp
+  shard.cpp
 )
 add_library(bikestab::studies ALIAS bikestab_studies)
 target_link_libraries(bikestab_studies PUBLIC bikestab::core bikestab::store PRIVATE NLopt::nlopt)

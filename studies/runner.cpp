@@ -14,32 +14,6 @@ json optional_json(const std::optional<double>& x) {
   return x ? json(*x) : json(nullptr);
 }
 
-// Every evaluation of one study: the rules, then the pipeline's stages (the store answers what
-// the cache policy keeps, core/pipeline.h).
-class Evaluator {
- public:
-  Evaluator(const StudySpec& spec, ResultStore* store) : spec_(spec) { ws_.store = store; }
-
-  Evaluation operator()(const Params& p) {
-    if (auto errors = check(p); !errors.empty()) {
-      ++counts.not_computed;
-      Evaluation e;
-      e.errors = std::move(errors);
-      return e;
-    }
-    Evaluation e = evaluate_checked_design(spec_.design(p), spec_.speed_range, ws_);
-    counts.hits = ws_.counts.hits;
-    counts.misses = ws_.counts.misses;
-    return e;
-  }
-
-  CacheCounts counts;
-
- private:
-  const StudySpec& spec_;
-  Workspace ws_;
-};
-
 bool is_cancelled(const StudyOptions& o) {
   return o.cancelled && o.cancelled();
 }
@@ -84,17 +58,7 @@ json design_report(const StudySpec& spec, const DesignRecord& d, int speeds) {
   return out;
 }
 
-json point_json(const StudySpec& spec, const SweepPoint& p) {
-  json out = evaluation_to_json(p.evaluation);
-  json values = json::object();
-  for (std::size_t a = 0; a < spec.sweep.axes.size(); ++a)
-    values[std::string(kParamNames[spec.sweep.axes[a].parameter])] = p.values[a];
-  out["values"] = values;
-  if (p.evaluation.realisable) out["stable_range"] = stable_length(p.evaluation.stable_intervals, spec.speed_range);
-  return out;
-}
-
-void run_optimise(const StudySpec& spec, const StudyOptions& options, Evaluator& evaluate, StudySummary& s) {
+void run_optimise(const StudySpec& spec, const StudyOptions& options, DesignEvaluator& evaluate, StudySummary& s) {
   const OptimiseSpec& o = spec.optimise;
   const SpeedRange& range = spec.speed_range;
   DesignRecord base{spec.base_params(), evaluate(spec.base_params()), {}, -1};
@@ -132,49 +96,33 @@ void run_optimise(const StudySpec& spec, const StudyOptions& options, Evaluator&
   s.nlopt_result = ms.nlopt_result;
 }
 
-void run_sweep(const StudySpec& spec, const StudyOptions& options, Evaluator& evaluate, StudySummary& s) {
-  const auto& axes = spec.sweep.axes;
-  const std::size_t n0 = axes[0].values.size(), n1 = axes.size() == 2 ? axes[1].values.size() : 1;
-  s.points.reserve(n0 * n1);
-  double best_length = -1;
+void run_sweep(const StudySpec& spec, const StudyOptions& options, DesignEvaluator& evaluate, StudySummary& s) {
+  const std::size_t n = spec.sweep.points();
+  s.points.reserve(n);
+  BestPoint best;
   Progress progress;
-  progress.total = static_cast<int>(n0 * n1);
-  progress.best = [&] { return s.best_point ? point_json(spec, s.points[*s.best_point]) : json(nullptr); };
+  progress.total = static_cast<int>(n);
+  progress.best = [&] { return best.item ? point_json(spec, s.points[*best.item]) : json(nullptr); };
   s.reason = StopReason::completed;
   s.message = "every grid point is evaluated";
-  for (std::size_t i = 0; i < n0 && s.reason == StopReason::completed; ++i) {
-    for (std::size_t j = 0; j < n1; ++j) {
-      if (is_cancelled(options)) {
-        s.reason = StopReason::cancelled;
-        s.message = "cancelled after " + std::to_string(s.evaluations) + " of " + std::to_string(progress.total) +
-                    " grid points";
-        break;
-      }
-      Params p = spec.base_params();
-      SweepPoint pt;
-      pt.values.push_back(axes[0].values[i]);
-      p[axes[0].parameter] = axes[0].values[i];
-      if (axes.size() == 2) {
-        pt.values.push_back(axes[1].values[j]);
-        p[axes[1].parameter] = axes[1].values[j];
-      }
-      pt.evaluation = evaluate(p);
-      if (pt.evaluation.realisable) {
-        const double length = stable_length(pt.evaluation.stable_intervals, spec.speed_range);
-        if (length > best_length) {
-          best_length = length;
-          s.best_point = s.points.size();
-        }
-      }
-      s.points.push_back(std::move(pt));
-      ++s.evaluations;
-      if (options.on_progress) {
-        progress.done = s.evaluations;
-        progress.cache = evaluate.counts;
-        options.on_progress(progress);
-      }
+  for (std::size_t item = 0; item < n; ++item) {
+    if (is_cancelled(options)) {
+      s.reason = StopReason::cancelled;
+      s.message =
+          "cancelled after " + std::to_string(s.evaluations) + " of " + std::to_string(progress.total) + " grid points";
+      break;
+    }
+    SweepPoint pt = sweep_point(spec, item, evaluate);
+    best.offer(item, point_stable_range(spec, pt));
+    s.points.push_back(std::move(pt));
+    ++s.evaluations;
+    if (options.on_progress) {
+      progress.done = s.evaluations;
+      progress.cache = evaluate.counts;
+      options.on_progress(progress);
     }
   }
+  s.best_point = best.item;
 }
 
 }  // namespace
@@ -195,10 +143,54 @@ MinimiseOptions minimise_options(const StudySpec& spec) {
   return mo;
 }
 
+Evaluation DesignEvaluator::operator()(const Params& p) {
+  if (auto errors = check(p); !errors.empty()) {
+    ++counts.not_computed;
+    Evaluation e;
+    e.errors = std::move(errors);
+    return e;
+  }
+  Evaluation e = evaluate_checked_design(spec_.design(p), spec_.speed_range, ws_);
+  counts.hits = ws_.counts.hits;
+  counts.misses = ws_.counts.misses;
+  return e;
+}
+
+SweepPoint sweep_point(const StudySpec& spec, std::size_t item, DesignEvaluator& evaluate) {
+  SweepPoint pt;
+  pt.values = spec.sweep.point(item);
+  Params p = spec.base_params();
+  for (std::size_t a = 0; a < pt.values.size(); ++a) p[spec.sweep.axes[a].parameter] = pt.values[a];
+  pt.evaluation = evaluate(p);
+  return pt;
+}
+
+std::optional<double> point_stable_range(const StudySpec& spec, const SweepPoint& p) {
+  if (!p.evaluation.realisable) return std::nullopt;
+  return stable_length(p.evaluation.stable_intervals, spec.speed_range);
+}
+
+void BestPoint::offer(std::size_t item_index, std::optional<double> stable_range) {
+  if (stable_range && *stable_range > length) {
+    length = *stable_range;
+    item = item_index;
+  }
+}
+
+json point_json(const StudySpec& spec, const SweepPoint& p) {
+  json out = evaluation_to_json(p.evaluation);
+  json values = json::object();
+  for (std::size_t a = 0; a < spec.sweep.axes.size(); ++a)
+    values[std::string(kParamNames[spec.sweep.axes[a].parameter])] = p.values[a];
+  out["values"] = values;
+  if (const auto length = point_stable_range(spec, p)) out["stable_range"] = *length;
+  return out;
+}
+
 StudySummary run_study(const StudySpec& spec, const StudyOptions& options) {
   StudySummary s;
   s.kind = spec.kind;
-  Evaluator evaluate(spec, options.cache);
+  DesignEvaluator evaluate(spec, options.cache);
   if (spec.kind == Kind::optimise) {
     run_optimise(spec, options, evaluate, s);
   } else {

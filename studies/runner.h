@@ -82,6 +82,35 @@ struct StudySummary {
   std::optional<std::size_t> best_point;  // the longest stable range (first of equals)
 };
 
+// Every evaluation of one study: core's rules (an unrealisable design is counted and never
+// computed), then the pipeline's stages with the store (core/pipeline.h).
+class DesignEvaluator {
+ public:
+  DesignEvaluator(const StudySpec& spec, ResultStore* store) : spec_(spec) { ws_.store = store; }
+  Evaluation operator()(const Params& p);
+  CacheCounts counts;
+
+ private:
+  const StudySpec& spec_;
+  Workspace ws_;
+};
+
+// A sweep's work items are its grid points in grid order (SweepSpec::point): item `item` is the
+// base design with the axes' parameters set to that point's values.
+SweepPoint sweep_point(const StudySpec& spec, std::size_t item, DesignEvaluator& evaluate);
+// The point's stable range inside the speed range (m/s); none when it is not realisable.
+std::optional<double> point_stable_range(const StudySpec& spec, const SweepPoint& p);
+// A point of the result's "points" (and its "best").
+nlohmann::json point_json(const StudySpec& spec, const SweepPoint& p);
+
+// The sweep's best point, offered the points in grid order: the longest stable range, the first
+// of equals. One rule for a run and for a merge of shards (studies/shard.h).
+struct BestPoint {
+  std::optional<std::size_t> item;
+  double length = -1;
+  void offer(std::size_t item_index, std::optional<double> stable_range);
+};
+
 // The spec is already valid.
 StudySummary run_study(const StudySpec& spec, const StudyOptions& options);
 

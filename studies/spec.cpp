@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
 #include "core/input.h"
@@ -100,7 +101,7 @@ std::optional<Axis> axis_of(const json& a, const std::string& field, Errors& err
   return axis;
 }
 
-SweepSpec sweep_of(const json& s, Errors& errors) {
+SweepSpec sweep_of(const json& s, std::size_t max_points, Errors& errors) {
   SweepSpec out;
   if (!object_with(s, "sweep", {"axes"}, errors)) return out;
   if (!s.contains("axes")) {
@@ -108,17 +109,23 @@ SweepSpec sweep_of(const json& s, Errors& errors) {
     return out;
   }
   const json& axes = s["axes"];
-  if (!axes.is_array() || axes.empty() || axes.size() > 2) {
-    errors.add("sweep.axes", json_text(axes), "must be a list of one or two axes");
+  if (!axes.is_array() || axes.empty() || axes.size() > kParamNames.size()) {
+    errors.add("sweep.axes", json_text(axes), "must be a list of 1 to 26 axes, one parameter each");
     return out;
   }
   for (std::size_t i = 0; i < axes.size(); ++i)
     if (auto a = axis_of(axes[i], "sweep.axes[" + std::to_string(i) + "]", errors)) out.axes.push_back(std::move(*a));
-  if (out.axes.size() == 2 && out.axes[0].parameter == out.axes[1].parameter)
-    errors.add("sweep.axes[1].parameter", json_text(axes[1]["parameter"]), "must differ from sweep.axes[0].parameter");
-  if (out.axes.size() == axes.size() && out.points() > kMaxGridPoints)
-    errors.add("sweep.axes", std::to_string(out.points()) + " grid points",
-               "at most " + std::to_string(kMaxGridPoints) + " grid points per sweep");
+  if (out.axes.size() != axes.size()) return out;
+  for (std::size_t i = 1; i < out.axes.size(); ++i)
+    for (std::size_t k = 0; k < i; ++k)
+      if (out.axes[i].parameter == out.axes[k].parameter)
+        errors.add("sweep.axes[" + std::to_string(i) + "].parameter", json_text(axes[i]["parameter"]),
+                   "must differ from sweep.axes[" + std::to_string(k) + "].parameter");
+  if (const std::size_t n = out.points(); n > max_points)
+    errors.add("sweep.axes",
+               (n == SIZE_MAX ? std::string("more than ") : std::string()) + std::to_string(n) + " grid points",
+               "at most " + std::to_string(max_points) +
+                   (max_points == kMaxGridPoints ? " grid points per sweep" : " grid points per sharded sweep"));
   return out;
 }
 
@@ -268,15 +275,28 @@ std::string default_algorithm() {
 
 std::size_t SweepSpec::points() const {
   std::size_t n = axes.empty() ? 0 : 1;
-  for (const auto& a : axes) n *= a.values.size();
+  for (const auto& a : axes) {
+    if (!a.values.empty() && n > SIZE_MAX / a.values.size()) return SIZE_MAX;
+    n *= a.values.size();
+  }
   return n;
+}
+
+std::vector<double> SweepSpec::point(std::size_t item) const {
+  std::vector<double> v(axes.size());
+  for (std::size_t a = axes.size(); a-- > 0;) {
+    const std::size_t n = axes[a].values.size();
+    v[a] = axes[a].values[item % n];
+    item /= n;
+  }
+  return v;
 }
 
 int StudySpec::total_evaluations() const {
   return kind == Kind::sweep ? static_cast<int>(sweep.points()) : optimise.max_evaluations;
 }
 
-StudySpec parse_study_spec(const json& j) {
+StudySpec parse_study_spec(const json& j, std::size_t max_grid_points) {
   Errors errors;
   StudySpec s;
   if (!j.is_object()) throw ValidationError({{"study", json_text(j), "must be a JSON object"}});
@@ -314,7 +334,7 @@ StudySpec parse_study_spec(const json& j) {
     if (!j.contains(section)) {
       errors.add(section, "missing", std::string("required for a study of kind \"") + section + "\"");
     } else if (*kind == Kind::sweep) {
-      s.sweep = sweep_of(j["sweep"], errors);
+      s.sweep = sweep_of(j["sweep"], max_grid_points, errors);
     } else if (base_ok) {
       s.optimise = optimise_of(j["optimise"], s.base_params(), errors);
     }

@@ -7,7 +7,7 @@
 //    "model": "closed-form" (default) | "multibody",
 //    "speed_range": [0, 10],                         m/s, optional (default [0, 10])
 //    "sweep": {"axes": [{"parameter": "c", "from": 0, "to": 0.2, "steps": 50},
-//                       {"parameter": "lam", "values": [0.1, 0.2]}]},
+//                       {"parameter": "lam", "values": [0.1, 0.2]}, ...]},   any number of axes
 //    "optimise": {"variables": {"c": {"min": 0, "max": 0.15}, ...},
 //                 "objective": "stable_range" | "weave_speed" | "capsize_speed",
 //                 "constraints": {"weave_speed": {"max": 4}, "capsize_speed": {"min": 8},
@@ -35,6 +35,8 @@ namespace bikestab::studies {
 // Limits on one study (core/limits.h; errors name them).
 inline constexpr int kMaxEvaluations = limits::kMaxEvaluations;        // optimise.max_evaluations
 inline constexpr std::size_t kMaxGridPoints = limits::kMaxGridPoints;  // product of the sweep axes' lengths
+inline constexpr std::size_t kMaxShardedGridPoints = limits::kMaxShardedGridPoints;  // a sharded sweep, in all
+inline constexpr std::size_t kMaxShardItems = limits::kMaxShardItems;                // work items of one shard
 inline constexpr int kDefaultMaxEvaluations = 1000;
 inline constexpr double kDefaultXtolRel = 1e-8;
 
@@ -68,8 +70,11 @@ struct Constraint {
 };
 
 struct SweepSpec {
-  std::vector<Axis> axes;  // one or two
-  std::size_t points() const;
+  std::vector<Axis> axes;      // 1 to 26, distinct parameters; the first varies slowest
+  std::size_t points() const;  // the product of the axes' lengths (SIZE_MAX when it overflows)
+  // The values of grid point `item` (0 <= item < points()), one per axis: item's digits in the
+  // mixed radix of the axes' lengths, the last axis fastest.
+  std::vector<double> point(std::size_t item) const;
 };
 
 struct OptimiseSpec {
@@ -104,8 +109,10 @@ struct StudySpec {
 // The default algorithm (docs/STUDIES.md, "Choice of algorithm").
 std::string default_algorithm();
 
-// Throws ValidationError (every broken field at once where they are independent).
-StudySpec parse_study_spec(const nlohmann::json& j);
+// Throws ValidationError (every broken field at once where they are independent). A sweep has
+// at most `max_grid_points` points: kMaxGridPoints for a study one process runs (the API, `bikestab
+// study run`), kMaxShardedGridPoints for one run in shards (`study run --shard`, studies/shard.h).
+StudySpec parse_study_spec(const nlohmann::json& j, std::size_t max_grid_points = kMaxGridPoints);
 
 // The normalised spec; parse_study_spec(spec_to_json(s)) gives s back.
 nlohmann::json spec_to_json(const StudySpec& s);

@@ -1,0 +1,242 @@
+#include "studies/shard.h"
+
+#include <cinttypes>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include "core/design_key.h"
+#include "core/input.h"
+
+namespace bikestab::studies {
+
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+std::string shard_text(std::int64_t k, std::int64_t n) {
+  return std::to_string(k) + "/" + std::to_string(n);
+}
+
+std::string describe(const store::ShardHeader& h) {
+  return "shard " + shard_text(h.shard, h.shards) + " of spec " + h.spec_hash;
+}
+
+std::string join(const std::vector<std::string>& lines) {
+  std::string out;
+  for (const auto& l : lines) out += (out.empty() ? "" : "\n") + l;
+  return out;
+}
+
+}  // namespace
+
+ItemRange shard_range(std::int64_t items, ShardId id) {
+  // floor(K P / N): K P <= P^2 <= 10^12 for P <= kMaxShardedGridPoints.
+  auto edge = [&](std::int64_t k) { return k * items / id.count; };
+  return {edge(id.index), edge(id.index + 1)};
+}
+
+std::string spec_hash(const std::string& spec_text) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016" PRIx64, key_hash(spec_text));
+  return buf;
+}
+
+void check_shardable(const StudySpec& spec, ShardId id) {
+  if (spec.kind != Kind::sweep)
+    throw ValidationError({{"kind", "\"" + kind_name(spec.kind) + "\"", "only a sweep runs in shards"}});
+  const auto items = static_cast<std::int64_t>(spec.sweep.points());
+  if (id.count < 1 || id.count > items)
+    throw ValidationError({{"shards", std::to_string(id.count),
+                            "must be in [1, " + std::to_string(items) + "], the sweep's grid points"}});
+  if (id.index < 0 || id.index >= id.count)
+    throw ValidationError(
+        {{"shard", std::to_string(id.index), "must be in [0, " + std::to_string(id.count - 1) + "]"}});
+  const ItemRange r = shard_range(items, id);
+  if (r.end - r.first > static_cast<std::int64_t>(kMaxShardItems))
+    throw ValidationError(
+        {{"shards", std::to_string(id.count),
+          "shard " + shard_text(id.index, id.count) + " would have " + std::to_string(r.end - r.first) +
+              " grid points; at most " + std::to_string(kMaxShardItems) + " per shard: use at least " +
+              std::to_string((items + static_cast<std::int64_t>(kMaxShardItems) - 1) /
+                             static_cast<std::int64_t>(kMaxShardItems)) +
+              " shards"}});
+}
+
+ShardRunReport run_shard(const StudySpec& spec, ShardId id, store::ShardFile& file, const ShardRunOptions& options) {
+  check_shardable(spec, id);
+  const std::string text = spec_to_json(spec).dump();
+  const auto items = static_cast<std::int64_t>(spec.sweep.points());
+  const ItemRange range = shard_range(items, id);
+
+  ShardRunReport report;
+  if (auto h = file.header()) {
+    if (h->spec != text || h->shard != id.index || h->shards != id.count)
+      throw ShardError(file.path() + ": holds " + describe(*h) + ", not shard " + shard_text(id.index, id.count) +
+                       " of spec " + spec_hash(text) + " (give each shard its own file)");
+    report.header = *h;
+  } else {
+    store::ShardHeader fresh;
+    fresh.spec = text;
+    fresh.spec_hash = spec_hash(text);
+    fresh.shard = id.index;
+    fresh.shards = id.count;
+    fresh.first = range.first;
+    fresh.end = range.end;
+    file.create(fresh);
+    report.header = *file.header();
+  }
+  const store::ShardHeader& h = report.header;
+  report.resumed_at = file.stored();
+  std::int64_t next = h.first + report.resumed_at;
+
+  DesignEvaluator evaluate(spec, options.cache);
+  // Counts carried over from the attempts before this one.
+  const CacheCounts before{h.cache_hits, h.cache_misses, h.not_computed};
+  auto counts = [&] {
+    return CacheCounts{before.hits + evaluate.counts.hits, before.misses + evaluate.counts.misses,
+                       before.not_computed + evaluate.counts.not_computed};
+  };
+
+  std::vector<store::ShardItem> batch;
+  Clock::time_point last_commit = Clock::now();
+  auto commit = [&] {
+    if (batch.empty()) return;
+    const CacheCounts c = counts();
+    file.append(batch, c.hits, c.misses, c.not_computed);
+    batch.clear();
+    last_commit = Clock::now();
+  };
+
+  Progress progress;
+  progress.total = static_cast<int>(h.end - h.first);
+  std::optional<json> best_point;
+  BestPoint best;
+  progress.best = [&] { return best_point ? *best_point : json(nullptr); };
+
+  bool cancelled = false;
+  for (; next < h.end; ++next) {
+    if (options.cancelled && options.cancelled()) {
+      cancelled = true;
+      break;
+    }
+    const SweepPoint pt = sweep_point(spec, static_cast<std::size_t>(next), evaluate);
+    const std::optional<double> length = point_stable_range(spec, pt);
+    json pj = point_json(spec, pt);
+    const std::optional<std::size_t> was = best.item;
+    best.offer(static_cast<std::size_t>(next), length);
+    if (best.item != was) best_point = pj;
+    batch.push_back({next, length, pj.dump()});
+    if (Clock::now() - last_commit >= options.commit_every) commit();
+    if (options.on_progress) {
+      progress.done = static_cast<int>(next + 1 - h.first);
+      progress.cache = counts();
+      options.on_progress(progress);
+    }
+  }
+  commit();
+  report.done = file.stored();
+  report.complete = !cancelled && report.done == h.end - h.first;
+  report.header = *file.header();
+  return report;
+}
+
+ShardStatus shard_status(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw ShardError(path + ": no such file");
+  store::ShardFile file(path);
+  auto h = file.header();
+  if (!h)
+    throw ShardError(path + ": not a shard file (it holds no shard; `bikestab study run SPEC --shard K/N --db " + path +
+                     "` makes one)");
+  return {path, *h, file.stored()};
+}
+
+std::int64_t merge_shards(const std::vector<std::string>& paths, store::StudiesStore& out) {
+  if (paths.empty()) throw ShardError("no shard files given");
+  std::vector<std::string> problems;
+  std::vector<ShardStatus> shards;
+  for (const auto& p : paths) {
+    try {
+      shards.push_back(shard_status(p));
+    } catch (const ShardError& e) {
+      problems.emplace_back(e.what());
+    } catch (const std::exception& e) {  // not a database, unreadable
+      problems.emplace_back(e.what());
+    }
+  }
+  if (shards.empty()) throw ShardError(join(problems));
+  const ShardStatus& ref = shards.front();
+  std::map<std::int64_t, const ShardStatus*> by_index;
+  for (const ShardStatus& s : shards) {
+    const store::ShardHeader& h = s.header;
+    if (h.spec != ref.header.spec) {
+      problems.push_back(s.path + ": " + describe(h) + " is a shard of another spec than " + ref.path + " (spec " +
+                         ref.header.spec_hash + ")");
+      continue;
+    }
+    if (h.shards != ref.header.shards) {
+      problems.push_back(s.path + ": " + describe(h) + " is one of " + std::to_string(h.shards) + " shards, " +
+                         ref.path + " one of " + std::to_string(ref.header.shards));
+      continue;
+    }
+    if (auto [it, fresh] = by_index.emplace(h.shard, &s); !fresh) {
+      problems.push_back(s.path + ": " + describe(h) + " again (" + it->second->path + " holds it too)");
+      continue;
+    }
+    if (s.done != h.end - h.first)
+      problems.push_back(s.path + ": " + describe(h) + " is incomplete: " + std::to_string(s.done) + " of " +
+                         std::to_string(h.end - h.first) + " grid points (run its command again to resume it)");
+  }
+  for (std::int64_t k = 0; k < ref.header.shards; ++k)
+    if (!by_index.contains(k)) {
+      problems.push_back("shard " + shard_text(k, ref.header.shards) + " of spec " + ref.header.spec_hash +
+                         " is missing: none of the files given holds it");
+    }
+  if (!problems.empty()) throw ShardError(join(problems));
+
+  const StudySpec spec = parse_study_spec(json::parse(ref.header.spec), kMaxShardedGridPoints);
+  StudySummary summary;
+  summary.kind = Kind::sweep;
+  summary.reason = StopReason::completed;
+  summary.message = "every grid point is evaluated";
+  // The points, in item order, as the text each shard stored; the best by the run's own rule.
+  std::string points;
+  BestPoint best;
+  std::string best_text;
+  std::int64_t expected = 0;
+  for (const auto& [k, s] : by_index) {
+    store::ShardFile file(s->path);
+    file.for_each([&](const store::ShardItem& it) {
+      if (it.item != expected)
+        throw ShardError(s->path + ": item " + std::to_string(it.item) + " where item " + std::to_string(expected) +
+                         " was expected (the file is damaged)");
+      ++expected;
+      if (!points.empty()) points += ',';
+      points += it.point;
+      const std::optional<std::size_t> was = best.item;
+      best.offer(static_cast<std::size_t>(it.item), it.stable_range);
+      if (best.item != was) best_text = it.point;
+    });
+    summary.cache.hits += s->header.cache_hits;
+    summary.cache.misses += s->header.cache_misses;
+    summary.cache.not_computed += s->header.not_computed;
+  }
+  summary.evaluations = static_cast<int>(expected);
+  json result = result_to_json(spec, summary);  // "points": [] and "best": null, spliced below
+  if (best.item) result["best"] = json::parse(best_text);
+  std::string text = result.dump();
+  const std::string marker = "\"points\":[]";
+  const std::size_t at = text.find(marker);
+  if (at == std::string::npos) throw std::logic_error("merge_shards: the result has no empty \"points\"");
+  text.insert(at + marker.size() - 1, points);
+
+  const std::int64_t id = out.create(kind_name(spec.kind), spec.name, ref.header.spec, expected);
+  out.start(id);
+  out.finish(id, "succeeded", expected, best.item ? result["best"].dump() : std::string(), summary.cache.hits, text,
+             "");
+  return id;
+}
+
+}  // namespace bikestab::studies

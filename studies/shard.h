@@ -1,0 +1,84 @@
+// Studies in shards (docs/STUDIES.md, "Sharding"): a sweep is a deterministic list of work
+// items, its grid points in grid order (studies/runner.h, sweep_point). Shard K of N (0 <= K < N)
+// is the contiguous range [floor(K P / N), floor((K + 1) P / N)) of the P items; each shard is
+// one process writing its own SQLite file (store/shard_store.h), and the merge reads the files in
+// shard order, so the merged study is the unsharded run's result, byte for byte: the same points
+// (each stored as the text the result holds), the same best (BestPoint over the items in order),
+// the same spec and stop. Only "statistics" can differ, for a multibody study: each shard has its
+// own cache.
+//
+// Limits are per shard: a shard has at most kMaxShardItems items, the whole grid at most
+// kMaxShardedGridPoints (core/limits.h).
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/result_store.h"
+#include "store/shard_store.h"
+#include "store/studies_store.h"
+#include "studies/runner.h"
+
+namespace bikestab::studies {
+
+// A shard file that cannot be used for what was asked (another spec, another shard, a missing,
+// duplicated or incomplete shard); what() names the file and what is wrong.
+class ShardError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct ShardId {
+  std::int64_t index = 0;  // K, 0-based (SLURM_ARRAY_TASK_ID of --array=0-(N-1), JOB_COMPLETION_INDEX)
+  std::int64_t count = 1;  // N
+};
+
+struct ItemRange {
+  std::int64_t first = 0, end = 0;  // [first, end)
+};
+ItemRange shard_range(std::int64_t items, ShardId id);
+
+// 16 hexadecimal digits of core's key_hash of the normalised spec's text.
+std::string spec_hash(const std::string& spec_text);
+
+// The spec of a sharded study, with the limits of one: at most kMaxShardedGridPoints in all, and
+// shard `id` at most kMaxShardItems. A spec that is not a sweep is refused (only sweeps shard).
+// Throws ValidationError naming the field.
+void check_shardable(const StudySpec& spec, ShardId id);
+
+struct ShardRunOptions {
+  ResultStore* cache = nullptr;     // may be null
+  std::function<bool()> cancelled;  // polled before every item
+  std::function<void(const Progress&)> on_progress;
+  std::chrono::milliseconds commit_every{250};  // items are committed at least this often
+};
+
+struct ShardRunReport {
+  store::ShardHeader header;
+  std::int64_t resumed_at = 0;  // items found in the file when it started
+  std::int64_t done = 0;        // items in the file when it returned
+  bool complete = false;        // false: cancelled
+};
+
+// Computes shard `id` of `spec` into the shard file `file`, or resumes it: a file that holds this
+// shard of this spec continues after its last item; a file holding another spec or another shard
+// is refused (ShardError naming the file).
+ShardRunReport run_shard(const StudySpec& spec, ShardId id, store::ShardFile& file, const ShardRunOptions& options);
+
+struct ShardStatus {
+  std::string path;
+  store::ShardHeader header;
+  std::int64_t done = 0;
+};
+// The header and progress of an existing shard file; ShardError when it is none.
+ShardStatus shard_status(const std::string& path);
+
+// Checks the shard files (one spec, one N, every K exactly once, each complete; every problem is
+// named with its file) and stores the merged study in `out` as a succeeded study; returns its id.
+std::int64_t merge_shards(const std::vector<std::string>& paths, store::StudiesStore& out);
+
+}  // namespace bikestab::studies
