@@ -325,15 +325,13 @@ int study_merge(const StudyOptions& a) {
   for (const auto& f : a.files)
     if (std::filesystem::absolute(f) == std::filesystem::absolute(a.merged))
       throw UsageError("OUT.db " + a.merged + " is also given as a shard");
-  if (const auto dir = std::filesystem::path(a.merged).parent_path(); !dir.empty())
-    std::filesystem::create_directories(dir);
-  store::StudiesStore out(a.merged);
   std::int64_t id = 0;
   try {
-    id = studies::merge_shards(a.files, out);
+    id = studies::merge_shards(a.files, a.merged);
   } catch (const studies::ShardError& e) {
     return refused("merge", e);
   }
+  store::StudiesStore out(a.merged);
   const auto row = out.get(id);
   if (a.out.json) {
     print_json(studies::study_status_json(*row, false));

@@ -153,7 +153,7 @@ ShardStatus shard_status(const std::string& path) {
   return {path, *h, file.stored()};
 }
 
-std::int64_t merge_shards(const std::vector<std::string>& paths, store::StudiesStore& out) {
+std::int64_t merge_shards(const std::vector<std::string>& paths, const std::string& out_path) {
   if (paths.empty()) throw ShardError("no shard files given");
   std::vector<std::string> problems;
   std::vector<ShardStatus> shards;
@@ -232,6 +232,9 @@ std::int64_t merge_shards(const std::vector<std::string>& paths, store::StudiesS
   if (at == std::string::npos) throw std::logic_error("merge_shards: the result has no empty \"points\"");
   text.insert(at + marker.size() - 1, points);
 
+  if (const auto dir = std::filesystem::path(out_path).parent_path(); !dir.empty())
+    std::filesystem::create_directories(dir);
+  store::StudiesStore out(out_path);
   const std::int64_t id = out.create(kind_name(spec.kind), spec.name, ref.header.spec, expected);
   out.start(id);
   out.finish(id, "succeeded", expected, best.item ? result["best"].dump() : std::string(), summary.cache.hits, text,

@@ -78,7 +78,8 @@ struct ShardStatus {
 ShardStatus shard_status(const std::string& path);
 
 // Checks the shard files (one spec, one N, every K exactly once, each complete; every problem is
-// named with its file) and stores the merged study in `out` as a succeeded study; returns its id.
-std::int64_t merge_shards(const std::vector<std::string>& paths, store::StudiesStore& out);
+// named with its file) and only then stores the merged study in the database `out_path` (created
+// when missing; a server's database too) as a succeeded study; returns its id.
+std::int64_t merge_shards(const std::vector<std::string>& paths, const std::string& out_path);
 
 }  // namespace bikestab::studies
