@@ -15,3 +15,7 @@ bikestab_add_test(boundary_test SOURCES boundary_test.cpp LIBS bikestab::server 
 add_dependencies(boundary_test bikestab)
 bikestab_add_test(shard_test SOURCES shard_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
 add_dependencies(shard_test bikestab)  # runs `bikestab study` as shard processes and `bikestab serve`
+# A sharded study on a real one-node Slurm cluster (tests/slurm/cluster.sh starts and stops its
+# own munged, slurmctld and slurmd): the shipped sbatch array and its afterok merge.
+add_test(NAME slurm_sharded_study COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh $<TARGET_FILE:bikestab>)
+set_tests_properties(slurm_sharded_study PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)

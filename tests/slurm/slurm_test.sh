@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# The sharded study on a real Slurm (docs/STUDIES.md, "Sharding"): a one-node cluster started
+# by tests/slurm/cluster.sh (munged, slurmctld, slurmd of Debian's slurm-wlm), the shipped
+# docker/slurm/submit.sh submitting the sbatch array of 4 shards and the merge that depends on it
+# (afterok); the merged study's result must equal an unsharded run's, byte for byte. Every wait
+# is bounded; the daemons are stopped on any exit (trap).
+#   tests/slurm/slurm_test.sh path/to/bikestab
+set -euo pipefail
+bin=$(realpath "${1:?usage: slurm_test.sh path/to/bikestab}")
+here=$(dirname "$(realpath "$0")")
+root=$(realpath "$here/../..")
+dir=$(mktemp -d /tmp/bikestab-slurm.XXXXXX)
+cleanup() {
+  "$here/cluster.sh" stop "$dir/cluster" || true
+  rm -rf "$dir"
+}
+trap cleanup EXIT
+fail() {
+  echo "slurm_test: FAIL: $*" >&2
+  for f in "$dir"/work/*.log "$dir"/cluster/slurmctld.log "$dir"/cluster/slurmd.log; do
+    [[ -f $f ]] && { echo "---- $f (last 30 lines)" >&2; tail -n 30 "$f" >&2; }
+  done
+  exit 1
+}
+
+mkdir -p "$dir/cluster"
+"$here/cluster.sh" start "$dir/cluster" || fail "the one-node cluster did not start (its logs are above)"
+# shellcheck disable=SC1091
+source "$dir/cluster/env"
+
+# 3 axes, 20 x 20 x 10 = 4,000 grid points (the steer axis tilts beyond pi/2 unrealisable).
+cat >"$dir/spec.json" <<'JSON'
+{"kind": "sweep", "name": "slurm: trail, tilt and rear mass centre", "base": {"preset": "benchmark"},
+ "sweep": {"axes": [{"parameter": "c", "from": -0.05, "to": 0.25, "steps": 20},
+                    {"parameter": "lam", "from": 0.1, "to": 1.6, "steps": 20},
+                    {"parameter": "xB", "from": 0.2, "to": 0.5, "steps": 10}]}}
+JSON
+"$bin" study run "$dir/spec.json" --db "$dir/single.db" --json >/dev/null 2>&1 || fail "the single run failed"
+
+read -r array merge < <(BIKESTAB=$bin "$root/docker/slurm/submit.sh" "$dir/spec.json" 4 "$dir/work" "$dir/merged.db")
+echo "slurm_test: array job $array, merge job $merge (afterok:$array)"
+state() { scontrol show job "$1" 2>/dev/null | grep -o 'JobState=[A-Z_]*' | sort -u | tr '\n' ' '; }
+deadline=$((SECONDS + 180))
+while :; do
+  s=$(state "$merge")
+  case $s in
+    *COMPLETED*) break ;;
+    *FAILED* | *CANCELLED* | *TIMEOUT* | *NODE_FAIL* | *OUT_OF_MEMORY*) fail "merge job $merge ended $s" ;;
+  esac
+  ((SECONDS < deadline)) || fail "the merge job $merge did not complete within 180 s (state: $s)"
+  sleep 0.5
+done
+tasks=$(state "$array")
+[[ $tasks == "JobState=COMPLETED " ]] || fail "array job $array: $tasks"
+grep -q "merged 4 shards into study 1" "$dir/work/merge.log" || fail "the merge job's log has no merge"
+
+/usr/bin/python3 - "$dir/single.db" "$dir/merged.db" <<'PY' || fail "the merged result differs from the single run's"
+import sqlite3, sys
+single, merged = (sqlite3.connect(p).execute("SELECT result FROM studies").fetchall() for p in sys.argv[1:3])
+assert len(single) == 1 and len(merged) == 1, (len(single), len(merged))
+a, b = single[0][0], merged[0][0]
+print(f"slurm_test: single run {len(a)} bytes, merged {len(b)} bytes, equal: {a == b}")
+sys.exit(0 if a == b else 1)
+PY
+"$bin" study status "$dir"/work/shard-*.db
+echo "slurm_test: PASS"
