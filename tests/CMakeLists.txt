@@ -19,3 +19,25 @@ add_dependencies(shard_test bikestab)  # runs `bikestab study` as shard processe
 # own munged, slurmctld and slurmd): the shipped sbatch array and its afterok merge.
 add_test(NAME slurm_sharded_study COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh $<TARGET_FILE:bikestab>)
 set_tests_properties(slurm_sharded_study PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+# docker/k8s/ checked offline against the Kubernetes schema (tests/k8s/: kubernetes-models and
+# yaml from npm, pinned by tests/k8s/package-lock.json, `npm ci` into the build tree).
+find_program(BIKESTAB_NPM npm)
+find_program(BIKESTAB_NODE node)
+if(BIKESTAB_NPM AND BIKESTAB_NODE)
+  set(k8s_npm ${CMAKE_BINARY_DIR}/k8s-npm)
+  file(MAKE_DIRECTORY ${k8s_npm})
+  add_custom_command(
+    OUTPUT ${k8s_npm}/node_modules/.package-lock.json
+    COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/k8s/package.json
+            ${CMAKE_CURRENT_SOURCE_DIR}/k8s/package-lock.json ${k8s_npm}
+    COMMAND ${BIKESTAB_NPM} ci --no-audit --no-fund --prefer-offline --loglevel=error
+    COMMAND ${CMAKE_COMMAND} -E touch ${k8s_npm}/node_modules/.package-lock.json
+    WORKING_DIRECTORY ${k8s_npm}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/k8s/package.json ${CMAKE_CURRENT_SOURCE_DIR}/k8s/package-lock.json
+    COMMENT "npm ci (tests/k8s/package-lock.json) in ${k8s_npm}"
+    VERBATIM)
+  add_custom_target(bikestab_k8s_check ALL DEPENDS ${k8s_npm}/node_modules/.package-lock.json)
+  add_test(NAME k8s_manifests_schema COMMAND ${BIKESTAB_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/k8s/manifests.test.mjs)
+  set_tests_properties(k8s_manifests_schema PROPERTIES TIMEOUT 60
+    ENVIRONMENT "BIKESTAB_K8S_NODE_MODULES=${k8s_npm}/node_modules")
+endif()
