@@ -325,21 +325,27 @@ int study_merge(const StudyOptions& a) {
   for (const auto& f : a.files)
     if (std::filesystem::absolute(f) == std::filesystem::absolute(a.merged))
       throw UsageError("OUT.db " + a.merged + " is also given as a shard");
-  std::int64_t id = 0;
+  studies::MergeReport m;
   try {
-    id = studies::merge_shards(a.files, a.merged);
+    m = studies::merge_shards(a.files, a.merged);
   } catch (const studies::ShardError& e) {
     return refused("merge", e);
   }
   store::StudiesStore out(a.merged);
-  const auto row = out.get(id);
+  const auto row = out.get(m.study);
+  const json status = studies::study_status_json(*row, false);
   if (a.out.json) {
-    print_json(studies::study_status_json(*row, false));
+    print_json(status);
     return 0;
   }
-  const auto result = out.result(id);
-  std::cout << "merged " << a.files.size() << " shards into study " << id << " of " << a.merged << "\n";
-  print_result(studies::study_status_json(*row, false), json::parse(*result), std::cout);
+  // From the row, not the result (which holds every point and can be hundreds of megabytes).
+  std::cout << "merged " << m.shards << " shards into study " << m.study << " of " << a.merged << ": " << m.points
+            << " grid points, " << m.not_computed << " not realisable (`bikestab study show " << m.study << " --db "
+            << a.merged << "` prints the result)\n";
+  const json& b = status.at("best");
+  if (!b.is_null())
+    std::cout << "  longest stable range: " << number(b.at("stable_range")) << " m/s at " << values_text(b.at("values"))
+              << " (" << intervals_text(b.at("stable_intervals")) << ")\n";
   return 0;
 }
 

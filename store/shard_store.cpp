@@ -6,8 +6,8 @@ ShardFile::ShardFile(const std::string& path) : db_(path) {}
 
 std::optional<ShardHeader> ShardFile::header() {
   auto st = db_.prepare(
-      "SELECT spec, spec_hash, shard, shards, first_item, end_item, cache_hits, cache_misses, not_computed, updated "
-      "FROM shard WHERE id = 1");
+      "SELECT spec, spec_hash, shard, shards, first_item, end_item, cache_hits, cache_misses, not_computed, updated, "
+      "best_item, best_range, coalesce(best_point, '') FROM shard WHERE id = 1");
   if (!st.step()) return std::nullopt;
   ShardHeader h;
   h.spec = st.text(0);
@@ -20,6 +20,9 @@ std::optional<ShardHeader> ShardFile::header() {
   h.cache_misses = st.integer(7);
   h.not_computed = st.integer(8);
   h.updated = st.text(9);
+  if (!st.is_null(10)) h.best_item = st.integer(10);
+  h.best_range = st.real(11);
+  h.best_point = st.text(12);
   return h;
 }
 
@@ -36,29 +39,24 @@ void ShardFile::create(const ShardHeader& h) {
 }
 
 std::int64_t ShardFile::stored() {
-  auto st = db_.prepare("SELECT count(*) FROM shard_items");
+  auto st = db_.prepare("SELECT coalesce(sum(items), 0) FROM shard_batches");
   return st.step() ? st.integer(0) : 0;
 }
 
-void ShardFile::append(const std::vector<ShardItem>& items, std::int64_t cache_hits, std::int64_t cache_misses,
-                       std::int64_t not_computed) {
+void ShardFile::append(const ShardBatch& batch, const ShardHeader& h) {
   db_.exec("BEGIN IMMEDIATE");
   try {
-    auto insert = db_.prepare("INSERT INTO shard_items(item, stable_range, point) VALUES (?, ?, ?)");
-    for (const ShardItem& it : items) {
-      insert.bind(1, it.item);
-      if (it.stable_range) insert.bind_real(2, *it.stable_range);
-      insert.bind(3, it.point);
-      insert.step();
-      insert.reset();
-    }
-    db_.prepare(
-           "UPDATE shard SET cache_hits = ?, cache_misses = ?, not_computed = ?, "
-           "updated = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE id = 1")
-        .bind(1, cache_hits)
-        .bind(2, cache_misses)
-        .bind(3, not_computed)
+    db_.prepare("INSERT INTO shard_batches(first_item, items, points) VALUES (?, ?, ?)")
+        .bind(1, batch.first)
+        .bind(2, batch.items)
+        .bind(3, batch.points)
         .step();
+    auto st = db_.prepare(
+        "UPDATE shard SET cache_hits = ?, cache_misses = ?, not_computed = ?, best_item = ?, best_range = ?, "
+        "best_point = ?, updated = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE id = 1");
+    st.bind(1, h.cache_hits).bind(2, h.cache_misses).bind(3, h.not_computed);
+    if (h.best_item) st.bind(4, *h.best_item).bind_real(5, h.best_range).bind(6, h.best_point);
+    st.step();
     db_.exec("COMMIT");
   } catch (...) {
     db_.exec("ROLLBACK");
@@ -66,14 +64,14 @@ void ShardFile::append(const std::vector<ShardItem>& items, std::int64_t cache_h
   }
 }
 
-void ShardFile::for_each(const std::function<void(const ShardItem&)>& f) {
-  auto st = db_.prepare("SELECT item, stable_range, point FROM shard_items ORDER BY item");
-  ShardItem it;
+void ShardFile::for_each(const std::function<void(const ShardBatch&)>& f) {
+  auto st = db_.prepare("SELECT first_item, items, points FROM shard_batches ORDER BY first_item");
+  ShardBatch b;
   while (st.step()) {
-    it.item = st.integer(0);
-    it.stable_range = st.is_null(1) ? std::nullopt : std::optional<double>(st.real(1));
-    it.point = st.text(2);
-    f(it);
+    b.first = st.integer(0);
+    b.items = st.integer(1);
+    b.points = st.text(2);
+    f(b);
   }
 }
 

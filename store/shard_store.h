@@ -1,9 +1,11 @@
 // A shard file: one shard of a study run in shards (studies/shard.h, docs/STUDIES.md
 // "Sharding"), the SQLite file that `bikestab study run SPEC --shard K/N --db FILE` writes and
 // `bikestab study merge` reads. It holds the shard's header (the normalised spec, its hash, K, N,
-// the range of work items) and the items computed so far, written in order in batches, each batch
-// one transaction together with the cache counts, so a killed shard (kill -9) leaves a prefix of
-// its items and resumes after the last one.
+// the range of work items, the cache counts, the best point so far) and the points computed so
+// far in batches, in item order, each batch its points' text as the result holds them,
+// comma-separated, so that a merge concatenates text and parses nothing. Each batch is one
+// transaction together with the header's counts and best, so a killed shard (kill -9) leaves a
+// prefix of its items and resumes after the last one.
 //
 // One connection, used by one thread.
 #pragma once
@@ -13,7 +15,6 @@
 #include <optional>
 #include <string>
 #include <string_view>
-#include <vector>
 
 #include "store/database.h"
 
@@ -33,13 +34,16 @@ inline constexpr std::string_view kShardMigrationSql = R"sql(
     cache_hits   INTEGER NOT NULL DEFAULT 0,
     cache_misses INTEGER NOT NULL DEFAULT 0,
     not_computed INTEGER NOT NULL DEFAULT 0,
+    best_item    INTEGER,           -- the shard's best point so far (longest stable range, first of equals)
+    best_range   REAL,              -- its stable range, m/s
+    best_point   TEXT,              -- its text
     created      TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now')),
     updated      TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
   );
-  CREATE TABLE shard_items (
-    item         INTEGER PRIMARY KEY,  -- index in the study's list of work items
-    stable_range REAL,                 -- m/s; NULL: the design is not realisable
-    point        TEXT NOT NULL         -- the point as the result's "points" hold it (compact JSON)
+  CREATE TABLE shard_batches (
+    first_item   INTEGER PRIMARY KEY,  -- the batch holds items [first_item, first_item + items)
+    items        INTEGER NOT NULL,
+    points       TEXT NOT NULL         -- their points as the result's "points" hold them, comma-separated
   );
 )sql";
 
@@ -47,13 +51,15 @@ struct ShardHeader {
   std::string spec, spec_hash;
   std::int64_t shard = 0, shards = 1, first = 0, end = 0;
   std::int64_t cache_hits = 0, cache_misses = 0, not_computed = 0;
+  std::optional<std::int64_t> best_item;  // none while no point is realisable
+  double best_range = 0;
+  std::string best_point;
   std::string updated;
 };
 
-struct ShardItem {
-  std::int64_t item = 0;
-  std::optional<double> stable_range;
-  std::string point;
+struct ShardBatch {
+  std::int64_t first = 0, items = 0;
+  std::string points;  // comma-separated
 };
 
 class ShardFile {
@@ -66,11 +72,11 @@ class ShardFile {
   void create(const ShardHeader& h);
   // Items stored (a prefix of [first, end), so the next to compute is first + stored()).
   std::int64_t stored();
-  // Appends items (the next ones, in order) and sets the header's cache counts, in one transaction.
-  void append(const std::vector<ShardItem>& items, std::int64_t cache_hits, std::int64_t cache_misses,
-              std::int64_t not_computed);
-  // Every stored item in item order.
-  void for_each(const std::function<void(const ShardItem&)>& f);
+  // Appends a batch (the next items, in order) and sets the header's cache counts and best from
+  // `h`, in one transaction.
+  void append(const ShardBatch& batch, const ShardHeader& h);
+  // Every stored batch in item order.
+  void for_each(const std::function<void(const ShardBatch&)>& f);
 
   const std::string& path() const { return db_.path(); }
 

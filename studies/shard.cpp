@@ -92,28 +92,31 @@ ShardRunReport run_shard(const StudySpec& spec, ShardId id, store::ShardFile& fi
   std::int64_t next = h.first + report.resumed_at;
 
   DesignEvaluator evaluate(spec, options.cache);
-  // Counts carried over from the attempts before this one.
-  const CacheCounts before{h.cache_hits, h.cache_misses, h.not_computed};
-  auto counts = [&] {
-    return CacheCounts{before.hits + evaluate.counts.hits, before.misses + evaluate.counts.misses,
-                       before.not_computed + evaluate.counts.not_computed};
+  // What the attempts before this one stored: counts, and the best point so far.
+  store::ShardHeader state = h;
+  BestPoint best;
+  if (h.best_item) best.offer(static_cast<std::size_t>(*h.best_item), h.best_range);
+  std::optional<json> best_json;
+  if (h.best_item) best_json = json::parse(h.best_point);
+  auto update_counts = [&] {
+    state.cache_hits = h.cache_hits + evaluate.counts.hits;
+    state.cache_misses = h.cache_misses + evaluate.counts.misses;
+    state.not_computed = h.not_computed + evaluate.counts.not_computed;
   };
 
-  std::vector<store::ShardItem> batch;
+  store::ShardBatch batch{next, 0, {}};
   Clock::time_point last_commit = Clock::now();
   auto commit = [&] {
-    if (batch.empty()) return;
-    const CacheCounts c = counts();
-    file.append(batch, c.hits, c.misses, c.not_computed);
-    batch.clear();
+    if (batch.items == 0) return;
+    update_counts();
+    file.append(batch, state);
+    batch = {batch.first + batch.items, 0, {}};
     last_commit = Clock::now();
   };
 
   Progress progress;
   progress.total = static_cast<int>(h.end - h.first);
-  std::optional<json> best_point;
-  BestPoint best;
-  progress.best = [&] { return best_point ? *best_point : json(nullptr); };
+  progress.best = [&] { return best_json ? *best_json : json(nullptr); };
 
   bool cancelled = false;
   for (; next < h.end; ++next) {
@@ -124,14 +127,23 @@ ShardRunReport run_shard(const StudySpec& spec, ShardId id, store::ShardFile& fi
     const SweepPoint pt = sweep_point(spec, static_cast<std::size_t>(next), evaluate);
     const std::optional<double> length = point_stable_range(spec, pt);
     json pj = point_json(spec, pt);
+    std::string point = pj.dump();
     const std::optional<std::size_t> was = best.item;
     best.offer(static_cast<std::size_t>(next), length);
-    if (best.item != was) best_point = pj;
-    batch.push_back({next, length, pj.dump()});
+    if (best.item != was) {
+      state.best_item = next;
+      state.best_range = *length;
+      state.best_point = point;
+      best_json = std::move(pj);
+    }
+    if (batch.items > 0) batch.points += ',';
+    batch.points += point;
+    ++batch.items;
     if (Clock::now() - last_commit >= options.commit_every) commit();
     if (options.on_progress) {
       progress.done = static_cast<int>(next + 1 - h.first);
-      progress.cache = counts();
+      update_counts();
+      progress.cache = {state.cache_hits, state.cache_misses, state.not_computed};
       options.on_progress(progress);
     }
   }
@@ -153,7 +165,7 @@ ShardStatus shard_status(const std::string& path) {
   return {path, *h, file.stored()};
 }
 
-std::int64_t merge_shards(const std::vector<std::string>& paths, const std::string& out_path) {
+MergeReport merge_shards(const std::vector<std::string>& paths, const std::string& out_path) {
   if (paths.empty()) throw ShardError("no shard files given");
   std::vector<std::string> problems;
   std::vector<ShardStatus> shards;
@@ -201,24 +213,26 @@ std::int64_t merge_shards(const std::vector<std::string>& paths, const std::stri
   summary.kind = Kind::sweep;
   summary.reason = StopReason::completed;
   summary.message = "every grid point is evaluated";
-  // The points, in item order, as the text each shard stored; the best by the run's own rule.
+  // The points, in item order, as the text each shard stored; the best by the run's own rule
+  // over the shards' bests in shard order (each the first of its equals, so this is the first
+  // of the whole grid's).
   std::string points;
   BestPoint best;
   std::string best_text;
   std::int64_t expected = 0;
   for (const auto& [k, s] : by_index) {
     store::ShardFile file(s->path);
-    file.for_each([&](const store::ShardItem& it) {
-      if (it.item != expected)
-        throw ShardError(s->path + ": item " + std::to_string(it.item) + " where item " + std::to_string(expected) +
-                         " was expected (the file is damaged)");
-      ++expected;
+    file.for_each([&](const store::ShardBatch& b) {
+      if (b.first != expected)
+        throw ShardError(s->path + ": a batch of items from " + std::to_string(b.first) + " where item " +
+                         std::to_string(expected) + " was expected (the file is damaged)");
+      expected += b.items;
       if (!points.empty()) points += ',';
-      points += it.point;
-      const std::optional<std::size_t> was = best.item;
-      best.offer(static_cast<std::size_t>(it.item), it.stable_range);
-      if (best.item != was) best_text = it.point;
+      points += b.points;
     });
+    const std::optional<std::size_t> was = best.item;
+    if (s->header.best_item) best.offer(static_cast<std::size_t>(*s->header.best_item), s->header.best_range);
+    if (best.item != was) best_text = s->header.best_point;
     summary.cache.hits += s->header.cache_hits;
     summary.cache.misses += s->header.cache_misses;
     summary.cache.not_computed += s->header.not_computed;
@@ -239,7 +253,7 @@ std::int64_t merge_shards(const std::vector<std::string>& paths, const std::stri
   out.start(id);
   out.finish(id, "succeeded", expected, best.item ? result["best"].dump() : std::string(), summary.cache.hits, text,
              "");
-  return id;
+  return {id, ref.header.shards, expected, summary.cache.not_computed};
 }
 
 }  // namespace bikestab::studies

@@ -79,7 +79,11 @@ ShardStatus shard_status(const std::string& path);
 
 // Checks the shard files (one spec, one N, every K exactly once, each complete; every problem is
 // named with its file) and only then stores the merged study in the database `out_path` (created
-// when missing; a server's database too) as a succeeded study; returns its id.
-std::int64_t merge_shards(const std::vector<std::string>& paths, const std::string& out_path);
+// when missing; a server's database too) as a succeeded study.
+struct MergeReport {
+  std::int64_t study = 0;  // its id in out_path
+  std::int64_t shards = 0, points = 0, not_computed = 0;
+};
+MergeReport merge_shards(const std::vector<std::string>& paths, const std::string& out_path);
 
 }  // namespace bikestab::studies
