@@ -232,7 +232,7 @@ studies::ShardId shard_of(const StudyOptions& a) {
   std::optional<std::int64_t> k;
   std::string from;
   for (const char* var : {"SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"}) {
-    const char* v = std::getenv(var);  // NOLINT(concurrency-mt-unsafe): read before any thread starts
+    const char* v = std::getenv(var);
     if (v == nullptr || *v == '\0') continue;
     const std::int64_t x = non_negative(v, var);
     if (k && *k != x) throw UsageError("--shards: " + from + " and " + var + " disagree on the shard's index");
