@@ -220,7 +220,8 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
   BestPoint best;
   std::string best_text;
   std::int64_t expected = 0;
-  for (const auto& [k, s] : by_index) {
+  for (const auto& entry : by_index) {
+    const ShardStatus* s = entry.second;  // a plain variable: lambdas capture no structured binding in clang 14
     store::ShardFile file(s->path);
     file.for_each([&](const store::ShardBatch& b) {
       if (b.first != expected)
