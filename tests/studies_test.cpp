@@ -292,7 +292,7 @@ TEST(StudySpec, SweepErrors) {
 
   doc = trail_by_tilt_sweep();
   doc["sweep"]["axes"] = json::array();
-  expect_error(doc, "sweep.axes", "[]", "must be a list of one or two axes");
+  expect_error(doc, "sweep.axes", "[]", "must be a list of 1 to 26 axes, one parameter each");
 }
 
 TEST(StudySpec, ReportsEveryIndependentErrorAtOnce) {

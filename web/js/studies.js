@@ -476,11 +476,22 @@ export class Studies {
     const nx = axes[0].values.length;
     const ny = axes[1] ? axes[1].values.length : 1;
     const width = (pt) => (pt && pt.realisable !== false && typeof pt.stable_range === 'number' ? pt.stable_range : null);
-    const z = Array.from({ length: ny }, (_, iy) => Array.from({ length: nx }, (_, ix) => width(r.points[ix * ny + iy])));
+    // Three or more axes: each cell of the first two shows the widest band over the others.
+    const rest = Math.max(1, Math.round(r.points.length / (nx * ny)));
+    const cell = (ix, iy) => {
+      let w = null;
+      for (let k = 0; k < rest; ++k) {
+        const v = width(r.points[(ix * ny + iy) * rest + k]);
+        if (v !== null && (w === null || v > w)) w = v;
+      }
+      return w;
+    };
+    const z = Array.from({ length: ny }, (_, iy) => Array.from({ length: nx }, (_, ix) => cell(ix, iy)));
     const deg = (a) => (FIELD_BY_NAME[a.name]?.degrees ? a.values.map((x) => (x * 180) / Math.PI) : a.values);
     const names = axes.map((a) => (FIELD_BY_NAME[a.name]?.degrees ? `${a.name} [°]` : a.name));
     const range = r.spec?.speed_range || [];
-    $('study-map-title').textContent = `Band width over ${names.join(' × ')}: self-stable speeds within ${range.join(' to ')} m/s`;
+    const over = names.length > 2 ? ` (the widest over ${names.slice(2).join(', ')})` : '';
+    $('study-map-title').textContent = `Band width over ${names.slice(0, 2).join(' × ')}${over}: self-stable speeds within ${range.join(' to ')} m/s`;
     drawHeatmap($('study-heatmap'), $('study-heatmap-readout'), {
       xName: names[0], xValues: deg(axes[0]),
       yName: names[1] || null, yValues: axes[1] ? deg(axes[1]) : null,
