@@ -156,8 +156,55 @@ std::string fmt(const char* format, double x) {
   return buf;
 }
 
-std::string csv_cell(const std::string& s) {
-  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+std::string terminal_text(std::string_view s) {
+  std::string out;
+  out.reserve(s.size());
+  auto escape = [&out](const char* format, unsigned v) {
+    char buf[8];
+    std::snprintf(buf, sizeof buf, format, v);
+    out += buf;
+  };
+  for (std::size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c < 0x80) {
+      if (c < 0x20 || c == 0x7f) {
+        escape("\\x%02x", c);
+      } else {
+        out += static_cast<char>(c);
+      }
+      ++i;
+      continue;
+    }
+    // A UTF-8 sequence: its length from the lead byte, continuation bytes 10xxxxxx, no overlong
+    // forms, no surrogates, at most U+10FFFF.
+    const std::size_t n = c >= 0xc2 && c < 0xe0 ? 2 : c >= 0xe0 && c < 0xf0 ? 3 : c >= 0xf0 && c < 0xf5 ? 4 : 0;
+    char32_t cp = n == 2 ? c & 0x1fU : n == 3 ? c & 0x0fU : c & 0x07U;
+    bool valid = n > 0 && i + n <= s.size();
+    for (std::size_t k = 1; valid && k < n; ++k) {
+      const auto b = static_cast<unsigned char>(s[i + k]);
+      valid = (b & 0xc0U) == 0x80;
+      cp = (cp << 6U) | (b & 0x3fU);
+    }
+    valid = valid && !(n == 3 && (cp < 0x800 || (cp >= 0xd800 && cp <= 0xdfff))) &&
+            !(n == 4 && (cp < 0x10000 || cp > 0x10ffff));
+    if (!valid) {
+      escape("\\x%02x", c);
+      ++i;
+      continue;
+    }
+    if ((cp >= 0x80 && cp <= 0x9f) || (cp >= 0x202a && cp <= 0x202e) || (cp >= 0x2066 && cp <= 0x2069)) {
+      escape("\\u%04x", static_cast<unsigned>(cp));
+    } else {
+      out.append(s.substr(i, n));
+    }
+    i += n;
+  }
+  return out;
+}
+
+std::string csv_cell(const std::string& text) {
+  const std::string s = terminal_text(text);
+  if (s.find_first_of(",\"") == std::string::npos) return s;
   std::string out = "\"";
   for (char c : s) {
     if (c == '"') out += '"';

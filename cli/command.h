@@ -19,6 +19,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/design.h"
@@ -94,7 +95,12 @@ void add_prefixed(FieldErrors& into, FieldErrors&& from, const std::string& pref
 
 // printf-style formatting of one number.
 std::string fmt(const char* format, double x);
-// A CSV cell: quoted (RFC 4180) when it holds a comma, a quote or a line break.
+// Text from users (a study's name, a bicycle's name, a field of a file) as it may reach a
+// terminal: control characters (C0, DEL, C1 such as U+009B CSI), the bidirectional overrides
+// (U+202A-U+202E, U+2066-U+2069) and bytes that are not UTF-8 are written as \xNN or \uNNNN,
+// so that no escape sequence in the text acts on the terminal. Backslashes are kept as they are.
+std::string terminal_text(std::string_view s);
+// A CSV cell of terminal_text(s): quoted (RFC 4180) when it holds a comma or a quote.
 std::string csv_cell(const std::string& s);
 // A JSON document as --json prints it: compact (the bytes the API answers), then a newline.
 void print_json(const std::string& text);

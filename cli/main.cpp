@@ -109,9 +109,9 @@ std::string usage_message(const CLI::App* cmd, const CLI::ParseError& e) {
 void print_invalid_input(const ValidationError& e) {
   std::cerr << "bikestab: invalid input:\n";
   for (const auto& err : e.errors()) {
-    std::cerr << "  " << err.field;
-    if (!err.value.empty()) std::cerr << " = " << err.value;
-    std::cerr << ": " << err.message << "\n";
+    std::cerr << "  " << terminal_text(err.field);
+    if (!err.value.empty()) std::cerr << " = " << terminal_text(err.value);
+    std::cerr << ": " << terminal_text(err.message) << "\n";
   }
 }
 
@@ -145,17 +145,17 @@ int run(int argc, char** argv) {
     return 0;
   } catch (const CLI::ParseError& e) {
     cmd = chosen(app);
-    std::cerr << command_path(cmd) << ": " << usage_message(cmd, e) << "\n(run `" << command_path(cmd)
+    std::cerr << command_path(cmd) << ": " << terminal_text(usage_message(cmd, e)) << "\n(run `" << command_path(cmd)
               << " --help` for usage)\n";
     return 2;
   } catch (const UsageError& e) {
-    std::cerr << command_path(cmd) << ": " << e.what() << "\n(run `" << command_path(cmd) << " --help` for usage)\n";
+    std::cerr << command_path(cmd) << ": " << terminal_text(e.what()) << "\n(run `" << command_path(cmd) << " --help` for usage)\n";
     return 2;
   } catch (const ValidationError& e) {
     print_invalid_input(e);
     return 3;
   } catch (const MalformedInput& e) {
-    std::cerr << "bikestab: invalid input:\n  " << e.what() << "\n";
+    std::cerr << "bikestab: invalid input:\n  " << terminal_text(e.what()) << "\n";
     return 3;
   }
 }
@@ -167,7 +167,7 @@ int main(int argc, char** argv) {
   try {
     return bikestab::cli::run(argc, argv);
   } catch (const std::exception& e) {
-    std::cerr << "bikestab: internal error: " << e.what() << "\n";
+    std::cerr << "bikestab: internal error: " << bikestab::cli::terminal_text(e.what()) << "\n";
     return 1;
   }
 }

@@ -216,7 +216,7 @@ int study_run(const StudyOptions& a) {
   } else if (result) {
     print_result(status, json::parse(*result), std::cout);
   } else {
-    std::cout << "study " << id << " " << row->status << (row->error ? ": " + *row->error : "") << "\n";
+    std::cout << "study " << id << " " << row->status << (row->error ? ": " + terminal_text(*row->error) : "") << "\n";
   }
   if (report.outcome == studies::JobOutcome::failed) return 1;
   return report.outcome == studies::JobOutcome::cancelled ? 130 : 0;
@@ -252,7 +252,7 @@ int study_list(const StudyOptions& a) {
     }
     const std::string progress = std::to_string(r.done) + "/" + std::to_string(r.total);
     std::printf("%6lld  %-8s  %-9s  %-17s  %-10s  %-24s  %s\n", static_cast<long long>(r.id), r.kind.c_str(),
-                r.status.c_str(), progress.c_str(), best.c_str(), r.created.c_str(), r.name.c_str());
+                r.status.c_str(), progress.c_str(), best.c_str(), r.created.c_str(), terminal_text(r.name).c_str());
   }
   return 0;
 }
@@ -284,8 +284,8 @@ int study_show(const StudyOptions& a) {
   }
   std::cout << "study " << id << " (" << row->kind << ") " << row->status << ": " << row->done << " of " << row->total
             << " evaluations, " << row->cache_hits << " from the cache"
-            << (row->error ? "; error: " + *row->error : std::string()) << "\n";
-  if (row->best) std::cout << "  best so far: " << *row->best << "\n";
+            << (row->error ? "; error: " + terminal_text(*row->error) : std::string()) << "\n";
+  if (row->best) std::cout << "  best so far: " << terminal_text(*row->best) << "\n";
   return 0;
 }
 

@@ -25,7 +25,14 @@ class Sax {
   bool boolean(bool b) { return value(b); }
   bool number_integer(json::number_integer_t x) { return value(x); }
   bool number_unsigned(json::number_unsigned_t x) { return value(x); }
-  bool number_float(json::number_float_t x, const std::string&) { return value(x); }
+  bool number_float(json::number_float_t x, const std::string& text) {
+    if (underflows(x, text)) {
+      underflow_ = true;
+      error_token_ = text;
+      return false;
+    }
+    return value(x);
+  }
   bool string(std::string& s) { return value(std::move(s)); }
   bool binary(json::binary_t&) { return false; }  // not produced by the JSON parser
   bool start_object(std::size_t) { return open(json::object()); }
@@ -69,9 +76,17 @@ class Sax {
   json root;
   std::size_t error_position_ = 0;
   std::string error_token_, error_;
-  bool overflow_ = false, too_deep_ = false, duplicate_ = false;
+  bool overflow_ = false, underflow_ = false, too_deep_ = false, duplicate_ = false;
 
  private:
+  // A number written with a non-zero digit that the parser made 0 or subnormal (1e-400,
+  // 1e-310): its value is not the one written.
+  static bool underflows(double x, const std::string& text) {
+    if (std::fpclassify(x) != FP_ZERO && std::fpclassify(x) != FP_SUBNORMAL) return false;
+    const std::string mantissa = text.substr(0, text.find_first_of("eE"));
+    return mantissa.find_first_of("123456789") != std::string::npos;
+  }
+
   struct Level {
     json* container;
     std::string key;
@@ -238,6 +253,10 @@ json parse_json_text(std::string_view text, int max_depth) {
   const std::string field = at.empty() ? "body" : at;
   const std::string& t = sax.error_token_;
   if (sax.overflow_) throw ValidationError({{field, t, "must be a finite number (this one overflows a double)"}});
+  if (sax.underflow_)
+    throw ValidationError({{field, t,
+                            "must be 0 or of magnitude at least 2.2250738585072014e-308 (this one underflows a double "
+                            "and would be read as 0 or with lost digits)"}});
   // The lexer stops at the first letter of NaN or Infinity: show the whole word.
   const std::size_t pos = sax.error_position_ > 0 ? sax.error_position_ - 1 : 0;
   if (pos < text.size() && (text[pos] == 'N' || text[pos] == 'I')) {

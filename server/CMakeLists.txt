@@ -12,6 +12,8 @@ add_library(bikestab_server
   problem.cpp
   api.cpp
   server.cpp
+  edge.cpp
+  static_files.cpp
   ${gen}/openapi_data.h
 )
 add_library(bikestab::server ALIAS bikestab_server)

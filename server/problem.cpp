@@ -22,6 +22,7 @@ constexpr StatusInfo kStatuses[] = {
     {405, "method-not-allowed", "Method not allowed"},
     {408, "request-timeout", "Request timeout"},
     {413, "payload-too-large", "Request body too large"},
+    {431, "headers-too-large", "Request headers too large"},
     {414, "uri-too-long", "Request URI too long"},
     {415, "unsupported-media-type", "Unsupported media type"},
     {416, "range-not-satisfiable", "Range not satisfiable"},

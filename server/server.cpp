@@ -2,7 +2,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <mutex>
@@ -12,10 +14,11 @@
 #include "core/input.h"
 #include "server/api.h"
 #include "server/problem.h"
+#include "server/static_files.h"
 #include "store/result_cache.h"
 
-// Last: httplib.h pulls in <resolv.h>, whose `_res` macro breaks Eigen headers included after it.
-#include <httplib.h>
+// Last: edge.h includes httplib.h, whose <resolv.h> `_res` macro breaks Eigen headers after it.
+#include "server/edge.h"
 
 namespace bikestab::server {
 
@@ -29,6 +32,11 @@ constexpr const char* kProblemJson = "application/problem+json";
 // connection stays in step; beyond it the connection is given up.
 constexpr std::size_t kMaxDrainBytes = 16 * kMaxBodyBytes;
 constexpr const char* kRouteHint = "; GET /api/v1/openapi.json lists the routes";
+// On every answer. The policy is the page's: its own scripts, styles and images (and the
+// data: icon), nothing inline, no frames, no plugins; an API answer has nothing to run.
+constexpr const char* kContentSecurityPolicy =
+    "default-src 'self'; img-src 'self' data:; object-src 'none'; base-uri 'none'; frame-ancestors 'none'; "
+    "form-action 'self'";
 
 constexpr const char* kPlaceholderPage =
     "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>bikestab</title></head>\n"
@@ -101,7 +109,9 @@ struct Server::Impl {
         log(options.log ? options.log : to_stderr),
         cache(options.db_path, options.cache_rows),
         studies(options.db_path, cache, options.studies, log),
-        ctx{cache, structures, log, &studies} {
+        ctx{cache, structures, log, &studies},
+        web(options.web_dir),
+        http(edge_options()) {
     cache.on_read_error([this](const std::string& error) {
       log(json{{"event", "cache-read-failed"}, {"error", error}}.dump());
     });
@@ -131,13 +141,17 @@ struct Server::Impl {
   StructureMemo structures;
   StudyWorkers studies;
   ApiContext ctx;
-  httplib::Server http;
+  StaticFiles web;
+  EdgeServer http;
   int port = 0;
   std::thread thread;
   std::atomic<bool> run_entered{false}, run_finished{false}, stop_requested{false};
   std::once_flag stop_once;
 
+  EdgeOptions edge_options();
   void configure();
+  // GET and HEAD outside /api/: a file of the web root, the placeholder page, or 404.
+  void serve_page(const httplib::Request& req, httplib::Response& res);
   // The route for the request's path and method, or 404 / 405 / OPTIONS.
   void dispatch(const httplib::Request& req, httplib::Response& res, std::string_view body);
   void answer(const Route& route, std::vector<std::string> params, const httplib::Request& req, httplib::Response& res,
@@ -218,21 +232,18 @@ void Server::Impl::log_request(const httplib::Request& req, const httplib::Respo
 }
 
 void Server::Impl::configure() {
-  const int threads = options.threads > 0 ? options.threads : kDefaultThreads;
-  http.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
-  http.set_tcp_nodelay(true);  // headers and body go out in separate writes: no Nagle delay
   // httplib's default sets SO_REUSEPORT, which lets a second server share a port in use
   // silently; SO_REUSEADDR alone still allows a restart over TIME_WAIT sockets.
   http.set_socket_options([](socket_t sock) {
     int yes = 1;
     setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
   });
+  // Timeouts, keep-alive and the head's limits are the edge's (server/edge.h).
   http.set_payload_max_length(kMaxBodyBytes);
-  http.set_keep_alive_max_count(1000);
-  http.set_keep_alive_timeout(3);
-  http.set_read_timeout(5);
-  http.set_write_timeout(5);
-  http.set_default_headers({{"X-Bikestab-Engine", std::string(engine_version())}});
+  http.set_default_headers({{"X-Bikestab-Engine", std::string(engine_version())},
+                            {"X-Content-Type-Options", "nosniff"},
+                            {"Content-Security-Policy", kContentSecurityPolicy},
+                            {"Referrer-Policy", "no-referrer"}});
 
   http.set_pre_routing_handler([](const httplib::Request&, httplib::Response&) {
     t_request_start = Clock::now();
@@ -287,10 +298,45 @@ void Server::Impl::configure() {
   http.Delete(".*", with_body);
   http.Options(".*", [this](const httplib::Request& req, httplib::Response& res) { dispatch(req, res, {}); });
 
-  // The web page: files of web_dir (served before any handler), else a page saying the
-  // assets were not built.
-  std::error_code ec;
-  if (std::filesystem::is_directory(options.web_dir, ec)) http.set_mount_point("/", options.web_dir);
+}
+
+EdgeOptions Server::Impl::edge_options() {
+  EdgeOptions e;
+  e.workers = options.threads > 0 ? options.threads : kDefaultThreads;
+  e.refuse = [](int status, const std::string& detail, const std::string& target) {
+    return EdgeAnswer{status, problem_body(status_problem(status, detail), target.substr(0, target.find('?')))};
+  };
+  e.log_refusal = [this](int status, const std::string& detail, const std::string& target,
+                         const std::string& remote) {
+    log(json_text(json{{"time", utc_now()},
+                       {"event", "refused"},
+                       {"status", status},
+                       {"detail", detail},
+                       {"target", target.substr(0, 200)},
+                       {"remote", remote}}));
+  };
+  return e;
+}
+
+void Server::Impl::serve_page(const httplib::Request& req, httplib::Response& res) {
+  if (auto file = web.get(req.path, req.get_header_value("If-None-Match"))) {
+    if (file->status == 400) {
+      set_problem(res, status_problem(400, "the path holds a control character (a decoded %00 or the like)"),
+                  req.path);
+      return;
+    }
+    res.status = file->status;
+    res.set_header("ETag", file->etag);
+    res.set_header("Cache-Control", file->cache_control);
+    if (file->status == 304) return;
+    set_body(res, 200, std::move(file->body), file->content_type.c_str());
+    return;
+  }
+  if (req.path == "/" && !web.enabled()) {
+    set_body(res, 200, kPlaceholderPage, "text/html; charset=utf-8");
+    return;
+  }
+  set_problem(res, status_problem(404, "no file or route for " + req.method + " " + req.path + kRouteHint), req.path);
 }
 
 void Server::Impl::dispatch(const httplib::Request& req, httplib::Response& res, std::string_view body) {
@@ -302,8 +348,8 @@ void Server::Impl::dispatch(const httplib::Request& req, httplib::Response& res,
       break;
     }
   if (!path) {
-    if (req.path == "/" && req.method == "GET") {
-      set_body(res, 200, kPlaceholderPage, "text/html; charset=utf-8");
+    if ((req.method == "GET" || req.method == "HEAD") && req.path.rfind("/api/", 0) != 0) {
+      serve_page(req, res);
     } else {
       set_problem(res, status_problem(404, "no route for " + req.method + " " + req.path + kRouteHint), req.path);
     }
@@ -339,6 +385,8 @@ Server::Server(Options options) : impl_(std::make_unique<Impl>(std::move(options
                                " (in use, or not an address of this machine)");
     impl_->port = o.port;
   }
+  if (!impl_->http.raise_backlog())
+    impl_->log(json_text(json{{"event", "backlog-not-raised"}, {"error", std::strerror(errno)}}));
 }
 
 Server::~Server() {
@@ -373,6 +421,7 @@ void Server::stop() {
       while (!impl_->http.is_running() && !impl_->run_finished)
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
     impl_->http.stop();
+    impl_->http.shutdown_edge();
   });
   if (impl_->thread.joinable()) impl_->thread.join();
 }

@@ -5,6 +5,8 @@
 
 #include <cerrno>
 #include <cstdlib>
+#include <fstream>
+#include <iterator>
 
 namespace bikestab::store {
 
@@ -71,7 +73,16 @@ bool owner_alive(const std::string& owner, std::int64_t seconds_since_update) {
   const long pid = std::strtol(owner.c_str() + space + 1, nullptr, 10);
   if (pid <= 0) return false;
   if (pid == static_cast<long>(getpid())) return false;  // this process starts afresh: not ours any more
-  return kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+  if (!(kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM)) return false;
+  // kill(pid, 0) also succeeds on a zombie (killed, not yet reaped by its parent): it runs
+  // nothing any more. Its state is the letter after the command name in /proc/PID/stat.
+  // Without /proc (or a line it cannot parse) kill's answer stands.
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  const std::string line((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+  const std::size_t paren = line.rfind(')');
+  if (paren == std::string::npos || paren + 2 >= line.size()) return true;
+  const char state = line[paren + 2];
+  return state != 'Z' && state != 'X' && state != 'x';
 }
 
 }  // namespace

@@ -13,3 +13,6 @@ target_compile_definitions(studies_test PRIVATE BIKESTAB_EXAMPLES_DIR="${PROJECT
 # The one input boundary through the CLI, the API and study specs.
 bikestab_add_test(boundary_test SOURCES boundary_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
 add_dependencies(boundary_test bikestab)
+# The server's edge: slow, idle and flooding clients against the real `bikestab serve`.
+bikestab_add_test(edge_test SOURCES edge_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
+add_dependencies(edge_test bikestab)

@@ -400,6 +400,14 @@ TEST(SevillaValidation, Geometry) {
   EXPECT_EQ(low.message.rfind("rear frame mass centre must be above the ground at the equilibrium pitch beta = ", 0),
             0u)
       << low.message;
+  // Front frames kilometres from the rear wheel: no pitch puts the front wheel on the ground
+  // (to double precision), a rule on the field that placed it, not a failure of the model.
+  for (const auto& [field, value] : {std::pair{"z4", 1e4}, std::pair{"x4", -1e6}, std::pair{"x4", -1e9}}) {
+    const FieldError far = only_error(thesis_with(field, value));
+    EXPECT_EQ(far.field, field);
+    EXPECT_EQ(far.value, format_number(value));
+    EXPECT_EQ(far.message.rfind("no pitch puts the front wheel on the ground with x4 = ", 0), 0u) << far.message;
+  }
   // A JSON bicycle goes through the input boundary, which names the field where it was given.
   FieldErrors errors;
   EXPECT_FALSE(read_bicycle({{"parametrisation", "sevilla"}, {"parameters", thesis_with("m3", 0)}}, "bicycle", errors));

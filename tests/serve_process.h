@@ -49,7 +49,20 @@ class ServeProcess {
   ServeProcess& operator=(const ServeProcess&) = delete;
 
   int port() const { return port_; }
+  pid_t pid() const { return pid_; }
+  // The test reaped the child itself (waitpid).
+  void mark_reaped() { reaped_ = true; }
   bool running() const { return pid_ > 0 && !reaped_; }
+
+  // Sends `sig` and waits until the child has ended without reaping it: it stays a zombie, as
+  // it does while a parent has not called wait yet. The signal that ended it; reaped later
+  // by signal_and_wait or the destructor.
+  int signal_and_leave_zombie(int sig) {
+    siginfo_t info{};
+    ::kill(pid_, sig);
+    ::waitid(P_PID, static_cast<id_t>(pid_), &info, WEXITED | WNOWAIT);
+    return info.si_status;
+  }
 
   // Sends `sig` and reaps the child; its wait status.
   int signal_and_wait(int sig) {

@@ -611,7 +611,7 @@ TEST(ServerWeb, ServesTheBuiltWebAssets) {
   ASSERT_TRUE(page);
   EXPECT_EQ(page->status, 200);
   EXPECT_EQ(page->body, "<html>the page</html>");
-  EXPECT_EQ(page->get_header_value("Content-Type"), "text/html");
+  EXPECT_EQ(page->get_header_value("Content-Type"), "text/html; charset=utf-8");
   auto js = c.Get("/app.js");
   ASSERT_TRUE(js);
   EXPECT_EQ(js->status, 200);
@@ -737,6 +737,38 @@ TEST_F(ServerTest, NonFiniteNumbersAreRefusedOnTheirField) {
   expect_invalid(
       post("/api/v1/sweep", std::string(R"({"bicycle": {"preset": "benchmark"}, "speeds": [1, 2, -1e999]})")),
       {"speeds[2]"});
+}
+
+// A number that a double cannot hold but as 0 or a subnormal is not the number written.
+TEST_F(ServerTest, UnderflowingNumbersAreRefusedOnTheirField) {
+  const std::string rule =
+      "must be 0 or of magnitude at least 2.2250738585072014e-308 (this one underflows a double and would be read as "
+      "0 or with lost digits)";
+  auto zero = expect_invalid(
+      post("/api/v1/band", std::string(R"({"bicycle": {"preset": "benchmark", "overrides": {"c": 1e-400}}})")),
+      {"bicycle.overrides.c"});
+  EXPECT_EQ(zero["errors"][0]["value"], "1e-400");
+  EXPECT_EQ(zero["errors"][0]["message"], rule);
+  auto subnormal = expect_invalid(
+      post("/api/v1/sweep", std::string(R"({"bicycle": {"preset": "benchmark"}, "speeds": [1, -4.9e-324]})")),
+      {"speeds[1]"});
+  EXPECT_EQ(subnormal["errors"][0]["value"], "-4.9e-324");
+  // Zero written as zero, and the smallest normal double, are numbers like any other.
+  EXPECT_TRUE(json_answer(post("/api/v1/eigenvalues", std::string(R"({"bicycle": {"preset": "benchmark"}, "speed": 0e-400})"))));
+  EXPECT_TRUE(json_answer(
+      post("/api/v1/eigenvalues", std::string(R"({"bicycle": {"preset": "benchmark"}, "speed": 2.2250738585072014e-308})"))));
+}
+
+// Sevilla front frames kilometres away: no pitch puts the front wheel on the ground, a 422 on
+// the field (it was a 500 from the model's contact solver).
+TEST_F(ServerTest, SevillaBicyclesWithNoFrontContactAre422NamingTheField) {
+  for (const auto& [field, value] : {std::pair{"z4", 1e4}, std::pair{"x4", -1e6}}) {
+    const json body = {{"bicycle", {{"preset", "sevilla-thesis"}, {"overrides", {{field, value}}}}}, {"model", "multibody"}};
+    auto p = expect_invalid(post("/api/v1/band", body), {std::string("bicycle.overrides.") + field});
+    EXPECT_EQ(p["errors"][0]["value"], format_number(value));
+    EXPECT_EQ(p["errors"][0]["message"].get<std::string>().rfind("no pitch puts the front wheel on the ground", 0), 0u)
+        << p.dump();
+  }
 }
 
 TEST_F(ServerTest, UnrealisableBicyclesAreRefusedWithTheRule) {

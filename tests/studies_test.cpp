@@ -1012,7 +1012,7 @@ TEST(StudyJobs, ARunningStudyOfALiveProcessIsNotTakenOver) {
   store::StudiesStore studies(db);
   const StudySpec spec = parse_study_spec(must_show_optimisation(10));
   std::vector<std::int64_t> ids;
-  for (int i = 0; i < 5; ++i) {
+  for (int i = 0; i < 6; ++i) {
     ids.push_back(studies.create("optimise", "", spec_to_json(spec).dump(), 10));
     ASSERT_TRUE(studies.start(ids.back()));
   }
@@ -1026,6 +1026,11 @@ TEST(StudyJobs, ARunningStudyOfALiveProcessIsNotTakenOver) {
   const pid_t dead = fork();
   if (dead == 0) _exit(0);
   waitpid(dead, nullptr, 0);
+  // Ended but not reaped: kill(pid, 0) still succeeds on it, yet it runs nothing.
+  const pid_t zombie = fork();
+  if (zombie == 0) _exit(0);
+  siginfo_t info{};
+  waitid(P_PID, static_cast<id_t>(zombie), &info, WEXITED | WNOWAIT);
   {
     store::Database d(db);
     auto set = [&](std::int64_t id, const std::string& owner, const char* updated) {
@@ -1040,8 +1045,11 @@ TEST(StudyJobs, ARunningStudyOfALiveProcessIsNotTakenOver) {
     set(2, "elsewhere 123", "+0 seconds");                    // another host, updated now: left
     set(3, "elsewhere 123", "-120 seconds");                  // another host, silent 2 min: requeued
     d.exec("UPDATE studies SET owner = NULL WHERE id = " + std::to_string(ids[4]));  // before migration 4
+    set(5, host + " " + std::to_string(zombie), "+0 seconds");  // a zombie here: requeued
   }
-  EXPECT_EQ(studies.requeue_running(), 3);
+  EXPECT_EQ(studies.requeue_running(), 4);
+  EXPECT_EQ(studies.get(ids[5])->status, "queued");
+  waitpid(zombie, nullptr, 0);
   EXPECT_EQ(studies.get(ids[0])->status, "running");
   EXPECT_EQ(studies.get(ids[1])->status, "queued");
   EXPECT_EQ(studies.get(ids[2])->status, "running");
@@ -1400,6 +1408,53 @@ TEST(StudyServeProcess, KillMinus9InMidStudyThenRestartGivesTheUninterruptedResu
   const StudyRun uninterrupted = run(doc, fresh);
   EXPECT_EQ(result["evaluations"], kEvaluations);
   EXPECT_EQ(without_statistics(result), without_statistics(uninterrupted.result));
+}
+
+// The killed server is still a zombie (its parent has not reaped it) when the new one starts:
+// its pid still answers kill(pid, 0), yet the study it ran is taken over and finishes.
+TEST(StudyServeProcess, ARestartWhileTheKilledServerIsAnUnreapedZombieResumesItsStudy) {
+  TempDir dir;
+  const std::string db = dir.file("zombie.db");
+  constexpr int kEvaluations = 10'000;
+  json doc = on_multibody(must_show_optimisation(kEvaluations, 5));
+  doc["optimise"]["xtol_rel"] = 0;
+
+  test::ServeProcess first(db, dir.file("serve1.log"));
+  ASSERT_GT(first.port(), 0) << "bikestab serve did not start";
+  std::int64_t id = 0;
+  {
+    httplib::Client client("127.0.0.1", first.port());
+    auto r = client.Post("/api/v1/studies", doc.dump(), kJson);
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 202) << r->body;
+    id = json::parse(r->body)["id"];
+    ASSERT_TRUE(eventually([&] {
+      auto s = client.Get(("/api/v1/studies/" + std::to_string(id)).c_str());
+      return s && s->status == 200 && json::parse(s->body)["status"] == "running";
+    }));
+  }
+  ASSERT_EQ(first.signal_and_leave_zombie(SIGKILL), SIGKILL);
+  ASSERT_EQ(store::StudiesStore(db).get(id)->status, "running") << "the study ended before the kill";
+
+  test::ServeProcess second(db, dir.file("serve2.log"));
+  ASSERT_GT(second.port(), 0);
+  json ended;
+  {
+    httplib::Client client("127.0.0.1", second.port());
+    EXPECT_TRUE(eventually(
+        [&] {
+          auto s = client.Get(("/api/v1/studies/" + std::to_string(id)).c_str());
+          if (!s || s->status != 200) return false;
+          ended = json::parse(s->body);
+          return ended["status"] == "succeeded";
+        },
+        std::chrono::seconds(120)))
+        << ended.dump();
+  }
+  EXPECT_EQ(ended["attempts"], 2);
+  EXPECT_EQ(ended["progress"]["done"], kEvaluations);
+  second.signal_and_wait(SIGTERM);
+  first.signal_and_wait(SIGKILL);  // reaps the zombie
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "core/multibody/convert.h"
 #include "core/multibody/equilibrium.h"
@@ -56,7 +57,21 @@ class Checker {
                format_number(std::abs(s_.Rd - s_.Rt)));
       return;
     }
-    const double beta = equilibrium_pitch(model_from_sevilla(s_));
+    double beta = 0;
+    try {
+      beta = equilibrium_pitch(model_from_sevilla(s_));
+    } catch (const std::domain_error&) {
+      // Newton on the front contact height found no root: named on the largest of the
+      // lengths that place the front wheel (1e4 m and more leave no digits for a 0.3 m wheel).
+      std::string_view field = "x4";
+      for (std::string_view f : {"z4", "x5", "z5"})
+        if (std::abs(get(f)) > std::abs(get(field))) field = f;
+      fail(field, get(field),
+           "no pitch puts the front wheel on the ground with x4 = " + format_number(s_.x4) +
+               ", z4 = " + format_number(s_.z4) + ", x5 = " + format_number(s_.x5) + ", z5 = " + format_number(s_.z5) +
+               " m (Newton on the contact height converges to no root within 1e-12 of the wheel radii)");
+      return;
+    }
     const double sb = std::sin(beta), cb = std::cos(beta);
     const std::string at = " at the equilibrium pitch beta = " + format_number(beta) + " rad";
     if (!(cb > 0)) {
