@@ -65,8 +65,8 @@ int eig_command(const EigOptions& o) {
                 << format_number(std::abs(e.lean)) << "," << format_number(std::abs(e.steer)) << "\n";
     return 0;
   }
-  std::cout << terminal_text(design->bicycle.name) << " at v = " << format_number(*v) << " m/s (" << model_name(design->model)
-            << ", benchmark convention): " << (r.stable ? "stable" : "unstable") << "\n";
+  std::cout << terminal_text(design->bicycle.name) << " at v = " << format_number(*v) << " m/s ("
+            << model_name(design->model) << ", benchmark convention): " << (r.stable ? "stable" : "unstable") << "\n";
   std::cout << "  mode           re [1/s]        im [1/s]    |lean|  |steer|\n";
   for (const auto& e : r.modes) {
     std::string name(mode_name(e.mode));
@@ -115,7 +115,8 @@ int band_command(const BandOptions& o) {
   }
   const Band& band = r.band;
   auto speed = [](const std::optional<double>& x) { return x ? fmt("%.10f", *x) + " m/s" : std::string("none"); };
-  std::cout << terminal_text(design->bicycle.name) << " (" << model_name(design->model) << "): " << describe(band) << "\n";
+  std::cout << terminal_text(design->bicycle.name) << " (" << model_name(design->model) << "): " << describe(band)
+            << "\n";
   std::cout << "  weave speed        " << speed(band.weave_speed) << "\n";
   std::cout << "  capsize speed      " << speed(band.capsize_speed) << "\n";
   std::cout << "  weave pair born at " << speed(band.weave_birth_speed) << "\n";

@@ -149,7 +149,8 @@ int run(int argc, char** argv) {
               << " --help` for usage)\n";
     return 2;
   } catch (const UsageError& e) {
-    std::cerr << command_path(cmd) << ": " << terminal_text(e.what()) << "\n(run `" << command_path(cmd) << " --help` for usage)\n";
+    std::cerr << command_path(cmd) << ": " << terminal_text(e.what()) << "\n(run `" << command_path(cmd)
+              << " --help` for usage)\n";
     return 2;
   } catch (const ValidationError& e) {
     print_invalid_input(e);

@@ -8,13 +8,13 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <fcntl.h>
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <condition_variable>
 #include <cstring>
 #include <deque>
-#include <fcntl.h>
 #include <mutex>
 #include <optional>
 #include <string_view>
@@ -31,8 +31,8 @@ using Clock = std::chrono::steady_clock;
 // One open connection. Owned by the poller while it waits, by one worker while it is served.
 struct Connection {
   int fd = -1;
-  std::string in;         // received, not yet read by httplib
-  std::size_t ready = 0;  // bytes that make the complete request (head, and body if its length is known)
+  std::string in;          // received, not yet read by httplib
+  std::size_t ready = 0;   // bytes that make the complete request (head, and body if its length is known)
   bool lingering = false;  // refused: answer sent, reading what the client still sends until it stops
   Clock::time_point deadline, since;
   std::string remote_ip, local_ip;
@@ -81,25 +81,38 @@ bool iequals(std::string_view a, std::string_view b) {
 
 std::string_view trimmed(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r' || s.back() == '\n'))
+    s.remove_suffix(1);
   return s;
+}
+
+// The target of the request line ("/api/v1/band?x"), or "" before the line is complete.
+std::string request_target(std::string_view in) {
+  const std::size_t eol = in.find('\n'), sp = in.find(' ');
+  if (eol == std::string_view::npos || sp == std::string_view::npos || sp > eol) return "";
+  const std::size_t end = std::min(in.find(' ', sp + 1), eol);
+  return std::string(trimmed(in.substr(sp + 1, end - sp - 1)));
 }
 
 // What the poller makes of a complete head.
 struct Head {
-  std::size_t end = 0;   // bytes of the head, its blank line included
-  std::size_t body = 0;  // bytes of body to wait for (Content-Length)
-  bool stream_body = false;  // chunked or 100-continue: the worker reads the body (kBodyTimeout)
-  int refuse = 0;            // a status the edge answers itself
+  std::size_t end = 0;         // bytes of the head, its blank line included
+  std::size_t body = 0;        // bytes of body to wait for (Content-Length)
+  bool stream_body = false;    // chunked: the worker reads the body (kBodyTimeout)
+  bool send_continue = false;  // Expect: 100-continue with a length: the edge answers 100 itself
+  int refuse = 0;              // a status the edge answers itself
   std::string detail, target;
 };
 
-// The head of `in` (which holds its blank line at `end`): the limits, the body's framing, and
-// any Range header removed from `in` (no route answers ranges: the whole answer, 200).
+// The head of `in` (which holds its blank line at `end`): the limits and the body's framing.
+// `in` is edited for httplib: Range dropped (no route answers ranges: the whole answer, 200);
+// a request without Content-Length or chunked coding has no body (RFC 9112), so it is given
+// "Content-Length: 0" (httplib would read it to the end of the connection); an
+// Expect: 100-continue the edge answers itself is dropped.
 Head examine_head(std::string& in, std::size_t end) {
   Head h;
   h.end = end;
-  std::vector<std::pair<std::size_t, std::size_t>> ranges;  // Range lines to drop: [from, to)
+  std::vector<std::pair<std::size_t, std::size_t>> ranges, expects;  // lines to drop: [from, to)
   std::optional<std::string> length;
   bool chunked = false, other_coding = false;
   std::size_t fields = 0, at = 0;
@@ -114,8 +127,7 @@ Head examine_head(std::string& in, std::size_t end) {
       return h;
     }
     if (first) {
-      const std::size_t sp = line.find(' ');
-      if (sp != std::string_view::npos) h.target = std::string(line.substr(sp + 1, line.find(' ', sp + 1) - sp - 1));
+      h.target = request_target(in);
       first = false;
     } else if (!line.empty()) {
       if (++fields > edge::kMaxHeaderFields) {
@@ -125,8 +137,8 @@ Head examine_head(std::string& in, std::size_t end) {
       }
       const std::size_t colon = line.find(':');
       const std::string_view name = line.substr(0, colon), value = colon == std::string_view::npos
-                                                                        ? std::string_view()
-                                                                        : trimmed(line.substr(colon + 1));
+                                                                       ? std::string_view()
+                                                                       : trimmed(line.substr(colon + 1));
       if (iequals(name, "range")) {
         ranges.emplace_back(at, next);
       } else if (iequals(name, "content-length")) {
@@ -141,8 +153,8 @@ Head examine_head(std::string& in, std::size_t end) {
         length = std::string(value);
       } else if (iequals(name, "transfer-encoding")) {
         (iequals(value, "chunked") ? chunked : other_coding) = true;
-      } else if (iequals(name, "expect")) {
-        h.stream_body = true;
+      } else if (iequals(name, "expect") && iequals(value, "100-continue")) {
+        expects.emplace_back(at, next);
       }
     }
     at = next;
@@ -161,10 +173,21 @@ Head examine_head(std::string& in, std::size_t end) {
       return h;
     }
   }
-  h.stream_body = h.stream_body || chunked;
+  h.stream_body = chunked;
+  if (!chunked && !expects.empty()) {
+    h.send_continue = h.body > 0;
+    ranges.insert(ranges.end(), expects.begin(), expects.end());
+    std::sort(ranges.begin(), ranges.end());
+  }
   for (auto it = ranges.rbegin(); it != ranges.rend(); ++it) {
     in.erase(it->first, it->second - it->first);
     h.end -= it->second - it->first;
+  }
+  if (!chunked && !length) {
+    const std::size_t blank = in.compare(h.end - 2, 2, "\r\n") == 0 ? h.end - 2 : h.end - 1;
+    constexpr std::string_view kNoBody = "Content-Length: 0\r\n";
+    in.insert(blank, kNoBody);
+    h.end += kNoBody.size();
   }
   return h;
 }
@@ -428,9 +451,10 @@ struct EdgeServer::Impl {
   void refuse(Connection& c, int status, const std::string& detail, const std::string& target) {
     const EdgeAnswer a = options.refuse(status, detail, target);
     if (options.log_refusal) options.log_refusal(status, detail, target, c.remote_ip);
-    const std::string text = "HTTP/1.1 " + std::to_string(a.status) + " " + reason_phrase(a.status) +
-                             "\r\nContent-Type: application/problem+json\r\nContent-Length: " +
-                             std::to_string(a.body.size()) + "\r\nConnection: close\r\n\r\n" + a.body;
+    const std::string text =
+        "HTTP/1.1 " + std::to_string(a.status) + " " + reason_phrase(a.status) +
+        "\r\nContent-Type: application/problem+json\r\nContent-Length: " + std::to_string(a.body.size()) +
+        "\r\nConnection: close\r\n\r\n" + a.body;
     [[maybe_unused]] const ssize_t n = ::send(c.fd, text.data(), text.size(), MSG_NOSIGNAL);
     ::shutdown(c.fd, SHUT_WR);
     c.lingering = true;
@@ -446,21 +470,22 @@ struct EdgeServer::Impl {
     if (c.ready == 0) {
       if (c.in.empty()) return;
       const std::size_t end = head_end(c.in);
-      if (end == std::string::npos) {
-        if (c.in.size() > edge::kMaxHeadBytes)
-          refuse(c, 431, "the request head exceeds " + std::to_string(edge::kMaxHeadBytes) + " bytes", "");
+      if (end == std::string::npos ? c.in.size() > edge::kMaxHeadBytes : end > edge::kMaxHeadBytes) {
+        refuse(c, 431, "the request head exceeds " + std::to_string(edge::kMaxHeadBytes) + " bytes",
+               request_target(c.in));
         return;
       }
-      if (end > edge::kMaxHeadBytes) {
-        refuse(c, 431, "the request head exceeds " + std::to_string(edge::kMaxHeadBytes) + " bytes", "");
-        return;
-      }
+      if (end == std::string::npos) return;
       const Head h = examine_head(c.in, end);
       if (h.refuse) {
         refuse(c, h.refuse, h.detail, h.target);
         return;
       }
       c.ready = h.stream_body ? h.end : h.end + h.body;
+      if (h.send_continue && c.in.size() < c.ready) {
+        constexpr std::string_view kContinue = "HTTP/1.1 100 Continue\r\n\r\n";
+        [[maybe_unused]] const ssize_t n = ::send(c.fd, kContinue.data(), kContinue.size(), MSG_NOSIGNAL);
+      }
       c.deadline = Clock::now() + edge::kBodyTimeout;
     }
     if (c.in.size() < c.ready) return;

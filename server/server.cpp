@@ -1,8 +1,8 @@
 #include "server/server.h"
 
 #include <atomic>
-#include <chrono>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
@@ -297,7 +297,6 @@ void Server::Impl::configure() {
   http.Patch(".*", with_body);
   http.Delete(".*", with_body);
   http.Options(".*", [this](const httplib::Request& req, httplib::Response& res) { dispatch(req, res, {}); });
-
 }
 
 EdgeOptions Server::Impl::edge_options() {
@@ -306,8 +305,7 @@ EdgeOptions Server::Impl::edge_options() {
   e.refuse = [](int status, const std::string& detail, const std::string& target) {
     return EdgeAnswer{status, problem_body(status_problem(status, detail), target.substr(0, target.find('?')))};
   };
-  e.log_refusal = [this](int status, const std::string& detail, const std::string& target,
-                         const std::string& remote) {
+  e.log_refusal = [this](int status, const std::string& detail, const std::string& target, const std::string& remote) {
     log(json_text(json{{"time", utc_now()},
                        {"event", "refused"},
                        {"status", status},
@@ -321,8 +319,7 @@ EdgeOptions Server::Impl::edge_options() {
 void Server::Impl::serve_page(const httplib::Request& req, httplib::Response& res) {
   if (auto file = web.get(req.path, req.get_header_value("If-None-Match"))) {
     if (file->status == 400) {
-      set_problem(res, status_problem(400, "the path holds a control character (a decoded %00 or the like)"),
-                  req.path);
+      set_problem(res, status_problem(400, "the path holds a control character (a decoded %00 or the like)"), req.path);
       return;
     }
     res.status = file->status;

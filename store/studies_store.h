@@ -89,7 +89,7 @@ class StudiesStore {
   // queued | running -> cancelled; false when it had already ended.
   bool cancel(std::int64_t id);
   // running -> queued for the studies whose process is gone: owner on this host and no longer
-  // alive, owner elsewhere and no update for kOwnerTimeout, or no owner (rows from before
+  // alive (no such pid, or a zombie: ended, not yet reaped), owner elsewhere and no update for kOwnerTimeout, or no owner (rows from before
   // migration 4); returns how many.
   std::int64_t requeue_running();
   bool requeue(std::int64_t id);

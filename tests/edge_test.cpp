@@ -59,6 +59,7 @@ class Socket {
   Socket& operator=(const Socket&) = delete;
 
   bool connected() const { return fd_ >= 0; }
+  int fd() const { return fd_; }
   // Sends all of `bytes`; false when the peer stopped taking them.
   bool send(std::string_view bytes) const {
     std::size_t sent = 0;
@@ -131,7 +132,7 @@ std::string post_text(const std::string& path, const std::string& body, const st
 // The benchmark's band as the pipeline serialises it, computed here.
 std::string fresh_band() {
   Workspace ws;
-  return band_json(Design{preset_bicycle("benchmark"), Model::closed_form}, ws);
+  return band_json(make_design(parse_bicycle(json{{"preset", "benchmark"}}), Model::closed_form), ws);
 }
 
 long resident_kb(pid_t pid) {
@@ -157,8 +158,9 @@ TEST(EdgeProcess, SlowAndIdleClientsStarveNoOneAndSigtermEndsItWithinTwoSeconds)
   for (const auto& s : idle) ASSERT_TRUE(s->connected());
   // Heads complete, bodies of 100 bytes sent a byte at a time.
   for (const auto& s : bodies)
-    ASSERT_TRUE(s->send("POST /api/v1/band HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
-                        "Content-Length: 100\r\n\r\n{"));
+    ASSERT_TRUE(
+        s->send("POST /api/v1/band HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+                "Content-Length: 100\r\n\r\n{"));
   // One header byte a second on each slow connection, while the test runs.
   std::atomic<bool> trickling{true};
   std::thread trickle([&] {
@@ -230,10 +232,12 @@ TEST(EdgeProcess, TwentyMegabytesOfHeadersLeaveResidentMemoryBelow200MB) {
       }
     });
   for (auto& t : floods) t.join();
-  if (!refused.empty()) {
-    EXPECT_EQ(status_of(refused), 431) << refused.substr(0, 300);
-    EXPECT_EQ(json::parse(body_of(refused))["type"], "/problems/headers-too-large");
-  }
+  // The answer came before the connection closed (the rest of the flood was read and dropped).
+  EXPECT_EQ(status_of(refused), 431) << refused.substr(0, 300);
+  const json problem = json::parse(body_of(refused));
+  EXPECT_EQ(problem["type"], "/problems/headers-too-large");
+  EXPECT_EQ(problem["instance"], "/api/v1/health");
+  EXPECT_EQ(problem["detail"], "the request head exceeds 32768 bytes");
   httplib::Client c("127.0.0.1", serve.port());
   auto health = c.Get("/api/v1/health");
   ASSERT_TRUE(health);
@@ -289,14 +293,15 @@ TEST_F(EdgeTest, RangeIsIgnoredOnTheApi) {
   ASSERT_EQ(status_of(whole), 200);
   for (const std::string range : {"bytes=0-20", "bytes=abc", "bytes=0-0,1-1,2-2,3-3,4-4,5-5,6-6,7-7,8-8,9-9"}) {
     std::string many = "bytes=";
-    for (int i = 0; i < 800; ++i) many += (i ? "," : "") + std::string("0-");
+    for (int i = 0; i < 800; ++i) many.append(i ? ",0-" : "0-");
     for (const std::string& r : {range, many}) {
       const std::string a = get("/api/v1/openapi.json", "Range: " + r + "\r\n");
       EXPECT_EQ(status_of(a), 200) << r;
       EXPECT_EQ(body_of(a), body_of(whole)) << r;
       EXPECT_EQ(header_of(a, "Content-Range"), "") << r;
     }
-    const std::string band = raw(post_text("/api/v1/band", kBandRequest, "Range: " + range + "\r\nConnection: close\r\n"));
+    const std::string band =
+        raw(post_text("/api/v1/band", kBandRequest, "Range: " + range + "\r\nConnection: close\r\n"));
     EXPECT_EQ(status_of(band), 200) << band;
     EXPECT_EQ(body_of(band), fresh_band());
   }
@@ -304,8 +309,9 @@ TEST_F(EdgeTest, RangeIsIgnoredOnTheApi) {
 
 TEST_F(EdgeTest, ContentLengthMustBeOneDecimalNumber) {
   for (const std::string cl : {"-1", "1e3", "0x10", " ", "18446744073709551616"}) {
-    const std::string a = raw("POST /api/v1/band HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: " +
-                              cl + "\r\n\r\n{}");
+    const std::string a =
+        raw("POST /api/v1/band HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: " + cl +
+            "\r\n\r\n{}");
     EXPECT_EQ(status_of(a), 400) << cl << ": " << a;
     const json p = json::parse(body_of(a));
     EXPECT_EQ(p["type"], "/problems/bad-request");
@@ -313,13 +319,13 @@ TEST_F(EdgeTest, ContentLengthMustBeOneDecimalNumber) {
               std::string::npos)
         << p.dump();
   }
-  const std::string two = raw(
-      "POST /api/v1/band HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 2\r\n"
-      "Content-Length: 3\r\n\r\n{}");
+  const std::string two =
+      raw("POST /api/v1/band HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 2\r\n"
+          "Content-Length: 3\r\n\r\n{}");
   EXPECT_EQ(status_of(two), 400) << two;
-  const std::string both = raw(
-      "POST /api/v1/band HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 2\r\n"
-      "Transfer-Encoding: chunked\r\n\r\n{}");
+  const std::string both =
+      raw("POST /api/v1/band HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 2\r\n"
+          "Transfer-Encoding: chunked\r\n\r\n{}");
   EXPECT_EQ(status_of(both), 400) << both;
   // Over the body limit: 413 at once, without waiting for the body.
   const auto t0 = Clock::now();
@@ -329,10 +335,37 @@ TEST_F(EdgeTest, ContentLengthMustBeOneDecimalNumber) {
   EXPECT_LT(Clock::now() - t0, std::chrono::seconds(2));
 }
 
+// A request without a body's framing has no body (RFC 9112): answered at once, never read to
+// the end of the connection; Expect: 100-continue is answered by the edge, which then waits for
+// the body without a worker.
+TEST_F(EdgeTest, BodiesWithoutLengthAndOneHundredContinue) {
+  Socket s(server->port());
+  const auto t0 = Clock::now();
+  ASSERT_TRUE(s.send("POST /api/v1/band HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n\r\n"));
+  const std::string empty = s.response(std::chrono::milliseconds(3000));
+  EXPECT_EQ(status_of(empty), 400) << empty;
+  EXPECT_EQ(json::parse(body_of(empty))["type"], "/problems/malformed-json");
+  EXPECT_LT(Clock::now() - t0, std::chrono::seconds(1));
+
+  Socket e(server->port());
+  const std::string body = kBandRequest;
+  ASSERT_TRUE(
+      e.send("POST /api/v1/band HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nExpect: "
+             "100-continue\r\nContent-Length: " +
+             std::to_string(body.size()) + "\r\n\r\n"));
+  char buf[64] = {};
+  const ssize_t n = ::recv(e.fd(), buf, sizeof buf - 1, 0);
+  EXPECT_EQ(std::string(buf, n > 0 ? static_cast<std::size_t>(n) : 0), "HTTP/1.1 100 Continue\r\n\r\n");
+  ASSERT_TRUE(e.send(body));
+  const std::string answer = e.response();
+  EXPECT_EQ(status_of(answer), 200) << answer;
+  EXPECT_EQ(body_of(answer), fresh_band());
+}
+
 TEST_F(EdgeTest, HeadLimits) {
   std::string fields;
-  for (int i = 0; i < 100; ++i) fields += "X-F" + std::to_string(i) + ": v\r\n";
-  EXPECT_EQ(status_of(get("/api/v1/health", fields)), 200);  // 100 fields and Host... 101 with Host
+  for (int i = 0; i < 98; ++i) fields.append("X-F").append(std::to_string(i)).append(": v\r\n");
+  EXPECT_EQ(status_of(get("/api/v1/health", fields)), 200);  // 98 + Host + Connection: 100 fields
   fields += "X-Last: v\r\n";
   const std::string many = get("/api/v1/health", fields);
   EXPECT_EQ(status_of(many), 431) << many;
@@ -375,15 +408,18 @@ TEST_F(EdgeTest, OnlyRegularFilesInsideTheWebRoot) {
   EXPECT_EQ(header_of(page, "Content-Type"), "text/html; charset=utf-8");
   EXPECT_EQ(header_of(get("/js/main.js"), "Content-Type"), "text/javascript; charset=utf-8");
   EXPECT_EQ(body_of(get("/alias.js")), "export const x = 1;\n");  // a symlink within the root
-  for (const std::string target : {"/leak.txt", "/passwd", "/up/outside.txt", "/up/web/index.html", "/.hidden",
-                                   "/%2e%2e/outside.txt", "/js/../index.html", "/js", "/nothing.html"}) {
+  for (const std::string target : {"/leak.txt", "/passwd", "/up/outside.txt", "/.hidden", "/%2e%2e/outside.txt",
+                                   "/js/../index.html", "/js", "/nothing.html"}) {
     const std::string a = get(target);
     EXPECT_EQ(status_of(a), 404) << target << ": " << a.substr(0, 200);
     EXPECT_EQ(header_of(a, "Content-Type"), "application/problem+json") << target;
   }
-  for (const std::string target : {"/index.html%00.js", "/index.html%00", "/js/main.js%0a"}) {
+  // A symlink to a folder that resolves inside the root is followed.
+  EXPECT_EQ(body_of(get("/up/web/index.html")), "<!doctype html><title>page</title>");
+  for (const std::string target : {"/index.html%00.js", "/index.html%00", "/js/main.js%01"}) {
     const std::string a = get(target);
     EXPECT_EQ(status_of(a), 400) << target << ": " << a.substr(0, 200);
+    EXPECT_EQ(json::parse(body_of(a))["detail"], "the path holds a control character (a decoded %00 or the like)");
     EXPECT_EQ(body_of(a).find("<title>"), std::string::npos);
   }
 }

@@ -11,11 +11,11 @@
 #include <random>
 
 #include "core/input.h"
-#include "core/pipeline.h"
 #include "core/multibody/convert.h"
 #include "core/multibody/equilibrium.h"
 #include "core/multibody/linearise.h"
 #include "core/multibody/sevilla.h"
+#include "core/pipeline.h"
 #include "core/stability.h"
 #include "test_support.h"
 
@@ -598,7 +598,9 @@ TEST(MultibodyNonlinear, MirrorSymmetry) {
 
 using test::CliRun;
 
-CliRun run(const std::string& args) { return test::run_cli(args, true); }
+CliRun run(const std::string& args) {
+  return test::run_cli(args, true);
+}
 
 TEST(MultibodyCli, ConvertGivesALoadableBenchmarkBicycle) {
   const CliRun r = run("convert --bike sevilla-thesis --to benchmark --json");

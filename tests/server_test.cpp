@@ -754,16 +754,19 @@ TEST_F(ServerTest, UnderflowingNumbersAreRefusedOnTheirField) {
       {"speeds[1]"});
   EXPECT_EQ(subnormal["errors"][0]["value"], "-4.9e-324");
   // Zero written as zero, and the smallest normal double, are numbers like any other.
-  EXPECT_TRUE(json_answer(post("/api/v1/eigenvalues", std::string(R"({"bicycle": {"preset": "benchmark"}, "speed": 0e-400})"))));
   EXPECT_TRUE(json_answer(
-      post("/api/v1/eigenvalues", std::string(R"({"bicycle": {"preset": "benchmark"}, "speed": 2.2250738585072014e-308})"))));
+      post("/api/v1/eigenvalues", std::string(R"({"bicycle": {"preset": "benchmark"}, "speed": 0e-400})"))));
+  EXPECT_TRUE(
+      json_answer(post("/api/v1/eigenvalues",
+                       std::string(R"({"bicycle": {"preset": "benchmark"}, "speed": 2.2250738585072014e-308})"))));
 }
 
 // Sevilla front frames kilometres away: no pitch puts the front wheel on the ground, a 422 on
 // the field (it was a 500 from the model's contact solver).
 TEST_F(ServerTest, SevillaBicyclesWithNoFrontContactAre422NamingTheField) {
   for (const auto& [field, value] : {std::pair{"z4", 1e4}, std::pair{"x4", -1e6}}) {
-    const json body = {{"bicycle", {{"preset", "sevilla-thesis"}, {"overrides", {{field, value}}}}}, {"model", "multibody"}};
+    const json body = {{"bicycle", {{"preset", "sevilla-thesis"}, {"overrides", {{field, value}}}}},
+                       {"model", "multibody"}};
     auto p = expect_invalid(post("/api/v1/band", body), {std::string("bicycle.overrides.") + field});
     EXPECT_EQ(p["errors"][0]["value"], format_number(value));
     EXPECT_EQ(p["errors"][0]["message"].get<std::string>().rfind("no pitch puts the front wheel on the ground", 0), 0u)

@@ -1045,7 +1045,7 @@ TEST(StudyJobs, ARunningStudyOfALiveProcessIsNotTakenOver) {
     set(2, "elsewhere 123", "+0 seconds");                    // another host, updated now: left
     set(3, "elsewhere 123", "-120 seconds");                  // another host, silent 2 min: requeued
     d.exec("UPDATE studies SET owner = NULL WHERE id = " + std::to_string(ids[4]));  // before migration 4
-    set(5, host + " " + std::to_string(zombie), "+0 seconds");  // a zombie here: requeued
+    set(5, host + " " + std::to_string(zombie), "+0 seconds");                       // a zombie here: requeued
   }
   EXPECT_EQ(studies.requeue_running(), 4);
   EXPECT_EQ(studies.get(ids[5])->status, "queued");
@@ -1326,6 +1326,39 @@ TEST(StudyCli, RunListShow) {
   const std::string bad = run_cli("study run " + spec + " --db " + db, &rc);
   EXPECT_EQ(rc, 3);
   EXPECT_NE(bad.find("optimise = missing: required for a study of kind \"optimise\""), std::string::npos) << bad;
+}
+
+// Text from users reaches the terminal escaped: a study named with escape sequences (clear the
+// screen, set the window title, a C1 CSI, a right-to-left override, a byte that is not UTF-8)
+// is listed with each of them written out, and ordinary UTF-8 as it is.
+TEST(StudyCli, ControlCharactersInUserTextArePrintedEscaped) {
+  TempDir dir;
+  const std::string db = dir.file("names.db");
+  const std::string name =
+      "\x1b[2J\x1b]0;pwned\x07 \xc2\x9b"
+      "31m \xe2\x80\xae txt \xff caf\xc3\xa9 \\x1b";
+  {
+    store::StudiesStore studies(db);
+    const StudySpec spec = parse_study_spec(must_show_optimisation(10));
+    studies.create("optimise", name, spec_to_json(spec).dump(), 10);
+  }
+  const std::string escaped = "\\x1b[2J\\x1b]0;pwned\\x07 \\u009b31m \\u202e txt \\xff caf\xc3\xa9 \\x1b";
+  int rc = -1;
+  for (const std::string flags : {"", " --csv"}) {
+    const std::string list = run_cli("study list --db " + db + flags, &rc);
+    EXPECT_EQ(rc, 0) << list;
+    EXPECT_NE(list.find(escaped), std::string::npos) << list;
+    EXPECT_EQ(list.find('\x1b'), std::string::npos) << flags;
+    EXPECT_EQ(list.find('\x07'), std::string::npos) << flags;
+    EXPECT_EQ(list.find("\xc2\x9b"), std::string::npos) << flags;
+    EXPECT_EQ(list.find("\xe2\x80\xae"), std::string::npos) << flags;
+  }
+  // An error message that quotes a key of the user's file.
+  const std::string bike = dir.file("bike.json");
+  std::ofstream(bike) << R"({"preset": "benchmark", "overrides": {"\u001b[31mc": 0.08}})";
+  const std::string err = test::run_cli("band --bike " + bike, true).out;
+  EXPECT_NE(err.find("\\x1b[31mc"), std::string::npos) << err;
+  EXPECT_EQ(err.find('\x1b'), std::string::npos) << err;
 }
 
 // ---- Must show: kill -9 of a real server in mid-study, restart, same result ----

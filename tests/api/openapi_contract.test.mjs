@@ -286,6 +286,16 @@ describe('OpenAPI contract of bikestab serve', { concurrency: false }, () => {
     }
   });
 
+  it('every operation answers 431 to a request head beyond 32 KiB', async () => {
+    for (const tmpl of Object.keys(doc.paths)) {
+      const route = examplePath(tmpl);
+      for (const m of operationsOf(tmpl)) {
+        const r = await call(m, route, { headers: { 'X-Pad': 'a'.repeat(40000) }, expect: 431 });
+        assert.equal(r.data.type, '/problems/headers-too-large');
+      }
+    }
+  });
+
   it('GET /api/v1/health, /api/v1/openapi.json, /api/v1/bicycles', async () => {
     const health = await call('get', '/api/v1/health', { expect: 200 });
     assert.equal(health.data.status, 'ok');

@@ -138,8 +138,19 @@ class TestRun {
         this.blocked.push(route.request().url());
         return route.abort();
       });
+      // Every Content-Security-Policy violation the page reports (the server sends one policy
+      // on every answer: server/server.cpp), collected before any of the page's scripts run.
+      await context.addInitScript(() => {
+        window.__cspViolations = [];
+        document.addEventListener('securitypolicyviolation', (e) => {
+          window.__cspViolations.push(`${e.violatedDirective}: ${e.blockedURI || 'inline'} (${e.sourceFile}:${e.lineNumber})`);
+        });
+      });
       this.context = context;
       this.page = context.pages()[0] || await context.newPage();
+      this.page.on('response', (r) => {
+        if (new URL(r.url()).pathname === '/' && r.request().resourceType() === 'document') this.pagePolicy = r.headers()['content-security-policy'] || '';
+      });
       this.page.on('console', (m) => {
         if (m.type() === 'error' && !this.allowedConsole.some((re) => re.test(m.text()))) this.consoleErrors.push(m.text());
       });
@@ -149,6 +160,11 @@ class TestRun {
       if (code !== SKIP) {
         this.check('no request left 127.0.0.1', this.blocked.length === 0, this.blocked.join(', '));
         this.check('no errors in the browser console', this.consoleErrors.length === 0, this.consoleErrors.join(' | '));
+        if (this.pagePolicy !== undefined) {
+          this.check('the page came with a Content-Security-Policy', /default-src 'self'/.test(this.pagePolicy), this.pagePolicy);
+          const violations = await this.page.evaluate(() => window.__cspViolations || []);
+          this.check('no Content-Security-Policy violation', violations.length === 0, violations.join(' | '));
+        }
       }
     } catch (e) {
       this.failed += 1;
