@@ -203,7 +203,7 @@ std::string terminal_text(std::string_view s) {
 }
 
 std::string csv_cell(const std::string& text) {
-  const std::string s = terminal_text(text);
+  std::string s = terminal_text(text);
   if (s.find_first_of(",\"") == std::string::npos) return s;
   std::string out = "\"";
   for (char c : s) {
