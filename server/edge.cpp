@@ -451,10 +451,10 @@ struct EdgeServer::Impl {
   void refuse(Connection& c, int status, const std::string& detail, const std::string& target) {
     const EdgeAnswer a = options.refuse(status, detail, target);
     if (options.log_refusal) options.log_refusal(status, detail, target, c.remote_ip);
-    const std::string text =
-        "HTTP/1.1 " + std::to_string(a.status) + " " + reason_phrase(a.status) +
-        "\r\nContent-Type: application/problem+json\r\nContent-Length: " + std::to_string(a.body.size()) +
-        "\r\nConnection: close\r\n\r\n" + a.body;
+    std::string text = "HTTP/1.1 " + std::to_string(a.status) + " " + reason_phrase(a.status) + "\r\n";
+    for (const auto& [name, value] : options.headers) text.append(name).append(": ").append(value).append("\r\n");
+    text += "Content-Type: application/problem+json\r\nContent-Length: " + std::to_string(a.body.size()) +
+            "\r\nConnection: close\r\n\r\n" + a.body;
     [[maybe_unused]] const ssize_t n = ::send(c.fd, text.data(), text.size(), MSG_NOSIGNAL);
     ::shutdown(c.fd, SHUT_WR);
     c.lingering = true;

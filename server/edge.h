@@ -21,6 +21,8 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "server/api.h"
 
@@ -62,6 +64,8 @@ struct EdgeAnswer {
 
 struct EdgeOptions {
   int workers = 16;
+  // Header fields of every answer the edge gives itself (name, value), as httplib's defaults.
+  std::vector<std::pair<std::string, std::string>> headers;
   // The problem document for a request the edge refuses (431, 400, 413), and a log line of it.
   std::function<EdgeAnswer(int status, const std::string& detail, const std::string& target)> refuse;
   std::function<void(int status, const std::string& detail, const std::string& target, const std::string& remote)>

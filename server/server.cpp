@@ -38,6 +38,14 @@ constexpr const char* kContentSecurityPolicy =
     "default-src 'self'; img-src 'self' data:; object-src 'none'; base-uri 'none'; frame-ancestors 'none'; "
     "form-action 'self'";
 
+// The header fields of every answer: httplib's and the edge's own (server/edge.h).
+std::vector<std::pair<std::string, std::string>> answer_headers() {
+  return {{"X-Bikestab-Engine", std::string(engine_version())},
+          {"X-Content-Type-Options", "nosniff"},
+          {"Content-Security-Policy", kContentSecurityPolicy},
+          {"Referrer-Policy", "no-referrer"}};
+}
+
 constexpr const char* kPlaceholderPage =
     "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>bikestab</title></head>\n"
     "<body><h1>bikestab</h1><p>The web assets were not built, so there is no page to show here. The JSON API "
@@ -240,10 +248,9 @@ void Server::Impl::configure() {
   });
   // Timeouts, keep-alive and the head's limits are the edge's (server/edge.h).
   http.set_payload_max_length(kMaxBodyBytes);
-  http.set_default_headers({{"X-Bikestab-Engine", std::string(engine_version())},
-                            {"X-Content-Type-Options", "nosniff"},
-                            {"Content-Security-Policy", kContentSecurityPolicy},
-                            {"Referrer-Policy", "no-referrer"}});
+  httplib::Headers headers;
+  for (const auto& [name, value] : answer_headers()) headers.emplace(name, value);
+  http.set_default_headers(std::move(headers));
 
   http.set_pre_routing_handler([](const httplib::Request&, httplib::Response&) {
     t_request_start = Clock::now();
@@ -301,6 +308,7 @@ void Server::Impl::configure() {
 
 EdgeOptions Server::Impl::edge_options() {
   EdgeOptions e;
+  e.headers = answer_headers();
   e.workers = options.threads > 0 ? options.threads : kDefaultThreads;
   e.refuse = [](int status, const std::string& detail, const std::string& target) {
     return EdgeAnswer{status, problem_body(status_problem(status, detail), target.substr(0, target.find('?')))};

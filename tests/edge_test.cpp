@@ -17,8 +17,10 @@
 #include <fstream>
 #include <sstream>
 #include <thread>
+#include <utility>
 #include <vector>
 
+#include "core/design_key.h"
 #include "core/input.h"
 #include "core/pipeline.h"
 #include "core/presets.h"
@@ -71,26 +73,32 @@ class Socket {
     return true;
   }
   // One response (its head, and its body by Content-Length), or what came before the
-  // connection closed or `limit` passed.
-  std::string response(std::chrono::milliseconds limit = std::chrono::milliseconds(10'000)) const {
-    std::string out;
+  // connection closed or `limit` passed. Bytes of a next response are kept for the next call.
+  std::string response(std::chrono::milliseconds limit = std::chrono::milliseconds(10'000)) {
+    std::string& out = pending_;
     const auto deadline = Clock::now() + limit;
     char buf[4096];
-    while (Clock::now() < deadline) {
+    for (;;) {
+      const auto head = out.find("\r\n\r\n");
+      if (head != std::string::npos) {
+        const auto cl = out.find("Content-Length: ");
+        const std::size_t length =
+            cl != std::string::npos && cl < head ? std::stoul(out.substr(cl + 16, out.find("\r\n", cl) - cl - 16)) : 0;
+        if (out.size() >= head + 4 + length) {
+          std::string one = out.substr(0, head + 4 + length);
+          out.erase(0, one.size());
+          return one;
+        }
+      }
+      if (Clock::now() >= deadline) break;
       const auto left = std::chrono::duration_cast<std::chrono::microseconds>(deadline - Clock::now()).count();
       timeval tv{static_cast<time_t>(left / 1'000'000), static_cast<suseconds_t>(left % 1'000'000)};
       ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
       const ssize_t n = ::recv(fd_, buf, sizeof buf, 0);
       if (n <= 0) break;
       out.append(buf, static_cast<std::size_t>(n));
-      const auto head = out.find("\r\n\r\n");
-      if (head == std::string::npos) continue;
-      const auto cl = out.find("Content-Length: ");
-      if (cl != std::string::npos && cl < head &&
-          out.size() >= head + 4 + std::stoul(out.substr(cl + 16, out.find("\r\n", cl) - cl - 16)))
-        break;
     }
-    return out;
+    return std::exchange(out, {});
   }
   // Whether the server closed the connection (recv gives 0 or an error) within `limit`.
   bool closed_by_peer(std::chrono::milliseconds limit) const {
@@ -106,6 +114,7 @@ class Socket {
 
  private:
   int fd_;
+  std::string pending_;
 };
 
 int status_of(const std::string& response) {
@@ -370,6 +379,9 @@ TEST_F(EdgeTest, HeadLimits) {
   const std::string many = get("/api/v1/health", fields);
   EXPECT_EQ(status_of(many), 431) << many;
   EXPECT_EQ(json::parse(body_of(many))["detail"], "the request has more than 100 header fields");
+  // The edge's own answers carry the headers of every answer.
+  EXPECT_EQ(header_of(many, "X-Content-Type-Options"), "nosniff");
+  EXPECT_EQ(header_of(many, "X-Bikestab-Engine"), std::string(engine_version()));
   const std::string big = get("/api/v1/health", "X-Big: " + std::string(40'000, 'a') + "\r\n");
   EXPECT_EQ(status_of(big), 431) << big.substr(0, 300);
   EXPECT_EQ(json::parse(body_of(big))["detail"], "the request head exceeds 32768 bytes");
