@@ -580,7 +580,7 @@ struct EdgeServer::Impl {
     if (c->in.capacity() > 2 * edge::kMaxHeadBytes) c->in.shrink_to_fit();
     c->ready = 0;
     c->since = Clock::now();
-    c->deadline = c->since + edge::kIdleTimeout;
+    c->deadline = c->since + edge::kKeepAliveTimeout;
     {
       std::lock_guard lock(inbox_mutex);
       returned.push_back(std::move(c));
@@ -593,7 +593,7 @@ EdgeServer::EdgeServer(EdgeOptions options) {
   new_task_queue = [] { return new InlineQueue; };
   impl_ = std::make_unique<Impl>(*this, std::move(options));
   // The Keep-Alive header httplib writes: the edge's own figures.
-  set_keep_alive_timeout(edge::kIdleTimeout.count());
+  set_keep_alive_timeout(edge::kKeepAliveTimeout.count());
   set_keep_alive_max_count(edge::kMaxRequestsPerConnection);
 }
 

@@ -33,8 +33,12 @@ namespace bikestab::server {
 
 // The edge's limits (docs/API.md, "Limits" and "Connections").
 namespace edge {
-// From the accept, or the end of the previous answer, to the first byte of a request.
+// From the accept to the first byte of the first request.
 inline constexpr std::chrono::seconds kIdleTimeout{5};
+// From the end of an answer to the first byte of the next request on the connection. Longer:
+// a waiting connection costs no worker, and a client whose timer runs late (a busy event loop)
+// would otherwise send into a connection being closed.
+inline constexpr std::chrono::seconds kKeepAliveTimeout{30};
 // From the first byte of a request to the end of its head (request line and headers).
 inline constexpr std::chrono::seconds kHeaderTimeout{5};
 // From the end of the head to the end of the body.

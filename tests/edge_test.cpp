@@ -404,13 +404,19 @@ TEST_F(EdgeTest, KeepAliveAndPipelinedRequestsAreAnsweredInOrder) {
   EXPECT_EQ(status_of(s.response()), 200);
 }
 
-TEST_F(EdgeTest, IdleAndSlowConnectionsAreClosedAtTheirTimeouts) {
-  Socket idle(server->port()), slow(server->port());
+TEST_F(EdgeTest, IdleSlowAndKeptAliveConnectionsAtTheirTimeouts) {
+  Socket idle(server->port()), slow(server->port()), kept(server->port());
+  const std::string health = "GET /api/v1/health HTTP/1.1\r\nHost: x\r\n\r\n";
+  ASSERT_TRUE(kept.send(health));
+  ASSERT_EQ(status_of(kept.response()), 200);
   ASSERT_TRUE(slow.send("GET /api/v1/health HTTP/1.1\r\nHost:"));
   // kIdleTimeout and kHeaderTimeout are 5 s (server/edge.h): closed after, not before.
   EXPECT_FALSE(idle.closed_by_peer(std::chrono::milliseconds(3000)));
   EXPECT_TRUE(idle.closed_by_peer(std::chrono::milliseconds(4000)));
   EXPECT_TRUE(slow.closed_by_peer(std::chrono::milliseconds(1000)));
+  // Between kept-alive requests the connection may wait kKeepAliveTimeout (30 s).
+  ASSERT_TRUE(kept.send(health));
+  EXPECT_EQ(status_of(kept.response()), 200);
 }
 
 TEST_F(EdgeTest, OnlyRegularFilesInsideTheWebRoot) {
