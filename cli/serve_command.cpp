@@ -72,7 +72,7 @@ void add_serve_command(CLI::App& app) {
       ->type_name("PORT")
       ->capture_default_str();
   add_db_flag(*cmd, o->db_path);
-  cmd->add_option("--threads", o->threads, "worker threads, one per open connection")
+  cmd->add_option("--threads", o->threads, "worker threads: requests computed at once (waiting connections hold none)")
       ->check(CLI::Range(1, 1024))
       ->type_name("N")
       ->default_str(std::to_string(server::kDefaultThreads));

@@ -20,7 +20,7 @@ struct Options {
   int port = 8080;                 // 0: any free port (see Server::port())
   std::string db_path = "./var/bikestab.db";
   std::int64_t cache_rows = store::ResultCache::kDefaultMaxRows;  // results the database keeps
-  int threads = 0;                                 // worker threads (one per open connection); 0: kDefaultThreads
+  int threads = 0;  // worker threads: requests computed at once (server/edge.h); 0: kDefaultThreads
   std::string web_dir = BIKESTAB_DEFAULT_WEB_DIR;  // built web assets; a placeholder page if absent
   // Receives each log line (a JSON object, no newline); default: stderr.
   std::function<void(const std::string&)> log;
@@ -45,7 +45,8 @@ class Server {
   bool run();
   // run() on a background thread; returns once the server accepts connections.
   void start();
-  // Stops accepting, lets the requests in progress finish, joins start()'s thread.
+  // Stops accepting, closes the connections that wait (idle, slow), lets the requests in
+  // progress finish (at most server/edge.h's kStopGrace to write), joins start()'s thread.
   // Idempotent, callable from any thread.
   void stop();
 

@@ -25,6 +25,8 @@
 #include "core/pipeline.h"
 #include "core/presets.h"
 #include "server/server.h"
+#include "store/database.h"
+#include "store/studies_store.h"
 #include "tests/serve_process.h"
 #include "tests/temp_dir.h"
 
@@ -192,6 +194,24 @@ TEST(EdgeProcess, SlowAndIdleClientsStarveNoOneAndSigtermEndsItWithinTwoSeconds)
   EXPECT_EQ(body_of(answer), fresh_band());
   EXPECT_LT(took, std::chrono::seconds(1)) << std::chrono::duration<double>(took).count() << " s";
 
+  // Work the stop must not lose: a multibody band (a cache row to commit) and a running study.
+  httplib::Client api("127.0.0.1", serve.port());
+  auto mb =
+      api.Post("/api/v1/band", R"({"bicycle": {"preset": "benchmark"}, "model": "multibody"})", "application/json");
+  ASSERT_TRUE(mb);
+  ASSERT_EQ(mb->status, 200) << mb->body;
+  const json sweep = {{"kind", "sweep"},
+                      {"base", {{"preset", "benchmark"}}},
+                      {"model", "multibody"},
+                      {"sweep",
+                       {{"axes",
+                         {{{"parameter", "c"}, {"from", 0.05}, {"to", 0.1}, {"steps", 200}},
+                          {{"parameter", "lam"}, {"from", 0.3}, {"to", 0.4}, {"steps", 200}}}}}}};
+  auto submitted = api.Post("/api/v1/studies", sweep.dump(), "application/json");
+  ASSERT_TRUE(submitted);
+  ASSERT_EQ(submitted->status, 202) << submitted->body;
+  const std::int64_t study = json::parse(submitted->body)["id"];
+
   // SIGTERM with all of them connected: the process ends within 2 s, exit 0.
   const auto t1 = Clock::now();
   ::kill(serve.pid(), SIGTERM);
@@ -211,6 +231,15 @@ TEST(EdgeProcess, SlowAndIdleClientsStarveNoOneAndSigtermEndsItWithinTwoSeconds)
   serve.mark_reaped();
   EXPECT_LT(stop_took, std::chrono::seconds(2)) << std::chrono::duration<double>(stop_took).count() << " s";
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+  // Nothing lost: the band's linearisation is committed, the study waits for the next start
+  // (requeued by the stop) or has finished.
+  store::Database db(dir.file("edge.db"));
+  auto rows = db.prepare("SELECT count(*) FROM results WHERE canonical LIKE '%kind linearisation%'");
+  ASSERT_TRUE(rows.step());
+  EXPECT_GE(rows.integer(0), 1);
+  const auto row = store::StudiesStore(dir.file("edge.db")).get(study);
+  ASSERT_TRUE(row);
+  EXPECT_TRUE(row->status == "queued" || row->status == "succeeded") << row->status;
 }
 
 // Resident memory from /proc/PID/status after 20 MB of small headers on one connection: the head
