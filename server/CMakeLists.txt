@@ -13,6 +13,8 @@ add_library(bikestab_server
   access.cpp
   api.cpp
   server.cpp
+  edge.cpp
+  static_files.cpp
   ${gen}/openapi_data.h
 )
 add_library(bikestab::server ALIAS bikestab_server)

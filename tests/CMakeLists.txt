@@ -44,3 +44,6 @@ if(BIKESTAB_NPM AND BIKESTAB_NODE)
   set_tests_properties(k8s_manifests_schema PROPERTIES TIMEOUT 60
     ENVIRONMENT "BIKESTAB_K8S_NODE_MODULES=${k8s_npm}/node_modules")
 endif()
+# The server's edge: slow, idle and flooding clients against the real `bikestab serve`.
+bikestab_add_test(edge_test SOURCES edge_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
+add_dependencies(edge_test bikestab)

@@ -11,11 +11,11 @@
 #include <random>
 
 #include "core/input.h"
-#include "core/pipeline.h"
 #include "core/multibody/convert.h"
 #include "core/multibody/equilibrium.h"
 #include "core/multibody/linearise.h"
 #include "core/multibody/sevilla.h"
+#include "core/pipeline.h"
 #include "core/stability.h"
 #include "test_support.h"
 
@@ -400,6 +400,14 @@ TEST(SevillaValidation, Geometry) {
   EXPECT_EQ(low.message.rfind("rear frame mass centre must be above the ground at the equilibrium pitch beta = ", 0),
             0u)
       << low.message;
+  // Front frames kilometres from the rear wheel: no pitch puts the front wheel on the ground
+  // (to double precision), a rule on the field that placed it, not a failure of the model.
+  for (const auto& [field, value] : {std::pair{"z4", 1e4}, std::pair{"x4", -1e6}, std::pair{"x4", -1e9}}) {
+    const FieldError far = only_error(thesis_with(field, value));
+    EXPECT_EQ(far.field, field);
+    EXPECT_EQ(far.value, format_number(value));
+    EXPECT_EQ(far.message.rfind("no pitch puts the front wheel on the ground with x4 = ", 0), 0u) << far.message;
+  }
   // A JSON bicycle goes through the input boundary, which names the field where it was given.
   FieldErrors errors;
   EXPECT_FALSE(read_bicycle({{"parametrisation", "sevilla"}, {"parameters", thesis_with("m3", 0)}}, "bicycle", errors));
@@ -590,7 +598,9 @@ TEST(MultibodyNonlinear, MirrorSymmetry) {
 
 using test::CliRun;
 
-CliRun run(const std::string& args) { return test::run_cli(args, true); }
+CliRun run(const std::string& args) {
+  return test::run_cli(args, true);
+}
 
 TEST(MultibodyCli, ConvertGivesALoadableBenchmarkBicycle) {
   const CliRun r = run("convert --bike sevilla-thesis --to benchmark --json");

@@ -1012,7 +1012,7 @@ TEST(StudyJobs, ARunningStudyOfALiveProcessIsNotTakenOver) {
   store::StudiesStore studies(db);
   const StudySpec spec = parse_study_spec(must_show_optimisation(10));
   std::vector<std::int64_t> ids;
-  for (int i = 0; i < 5; ++i) {
+  for (int i = 0; i < 6; ++i) {
     ids.push_back(studies.create("optimise", "", spec_to_json(spec).dump(), 10));
     ASSERT_TRUE(studies.start(ids.back()));
   }
@@ -1026,6 +1026,11 @@ TEST(StudyJobs, ARunningStudyOfALiveProcessIsNotTakenOver) {
   const pid_t dead = fork();
   if (dead == 0) _exit(0);
   waitpid(dead, nullptr, 0);
+  // Ended but not reaped: kill(pid, 0) still succeeds on it, yet it runs nothing.
+  const pid_t zombie = fork();
+  if (zombie == 0) _exit(0);
+  siginfo_t info{};
+  waitid(P_PID, static_cast<id_t>(zombie), &info, WEXITED | WNOWAIT);
   {
     store::Database d(db);
     auto set = [&](std::int64_t id, const std::string& owner, const char* updated) {
@@ -1040,8 +1045,11 @@ TEST(StudyJobs, ARunningStudyOfALiveProcessIsNotTakenOver) {
     set(2, "elsewhere 123", "+0 seconds");                    // another host, updated now: left
     set(3, "elsewhere 123", "-120 seconds");                  // another host, silent 2 min: requeued
     d.exec("UPDATE studies SET owner = NULL WHERE id = " + std::to_string(ids[4]));  // before migration 4
+    set(5, host + " " + std::to_string(zombie), "+0 seconds");                       // a zombie here: requeued
   }
-  EXPECT_EQ(studies.requeue_running(), 3);
+  EXPECT_EQ(studies.requeue_running(), 4);
+  EXPECT_EQ(studies.get(ids[5])->status, "queued");
+  waitpid(zombie, nullptr, 0);
   EXPECT_EQ(studies.get(ids[0])->status, "running");
   EXPECT_EQ(studies.get(ids[1])->status, "queued");
   EXPECT_EQ(studies.get(ids[2])->status, "running");
@@ -1326,6 +1334,39 @@ TEST(StudyCli, RunListShow) {
   EXPECT_NE(bad.find("optimise = missing: required for a study of kind \"optimise\""), std::string::npos) << bad;
 }
 
+// Text from users reaches the terminal escaped: a study named with escape sequences (clear the
+// screen, set the window title, a C1 CSI, a right-to-left override, a byte that is not UTF-8)
+// is listed with each of them written out, and ordinary UTF-8 as it is.
+TEST(StudyCli, ControlCharactersInUserTextArePrintedEscaped) {
+  TempDir dir;
+  const std::string db = dir.file("names.db");
+  const std::string name =
+      "\x1b[2J\x1b]0;pwned\x07 \xc2\x9b"
+      "31m \xe2\x80\xae txt \xff caf\xc3\xa9 \\x1b";
+  {
+    store::StudiesStore studies(db);
+    const StudySpec spec = parse_study_spec(must_show_optimisation(10));
+    studies.create("optimise", name, spec_to_json(spec).dump(), 10);
+  }
+  const std::string escaped = "\\x1b[2J\\x1b]0;pwned\\x07 \\u009b31m \\u202e txt \\xff caf\xc3\xa9 \\x1b";
+  int rc = -1;
+  for (const std::string flags : {"", " --csv"}) {
+    const std::string list = run_cli("study list --db " + db + flags, &rc);
+    EXPECT_EQ(rc, 0) << list;
+    EXPECT_NE(list.find(escaped), std::string::npos) << list;
+    EXPECT_EQ(list.find('\x1b'), std::string::npos) << flags;
+    EXPECT_EQ(list.find('\x07'), std::string::npos) << flags;
+    EXPECT_EQ(list.find("\xc2\x9b"), std::string::npos) << flags;
+    EXPECT_EQ(list.find("\xe2\x80\xae"), std::string::npos) << flags;
+  }
+  // An error message that quotes a key of the user's file.
+  const std::string bike = dir.file("bike.json");
+  std::ofstream(bike) << R"({"preset": "benchmark", "overrides": {"\u001b[31mc": 0.08}})";
+  const std::string err = test::run_cli("band --bike " + bike, true).out;
+  EXPECT_NE(err.find("\\x1b[31mc"), std::string::npos) << err;
+  EXPECT_EQ(err.find('\x1b'), std::string::npos) << err;
+}
+
 // ---- Must show: kill -9 of a real server in mid-study, restart, same result ----
 
 // The linearisations committed to the result cache (the part of a multibody evaluation it keeps).
@@ -1406,6 +1447,53 @@ TEST(StudyServeProcess, KillMinus9InMidStudyThenRestartGivesTheUninterruptedResu
   const StudyRun uninterrupted = run(doc, fresh);
   EXPECT_EQ(result["evaluations"], kEvaluations);
   EXPECT_EQ(without_statistics(result), without_statistics(uninterrupted.result));
+}
+
+// The killed server is still a zombie (its parent has not reaped it) when the new one starts:
+// its pid still answers kill(pid, 0), yet the study it ran is taken over and finishes.
+TEST(StudyServeProcess, ARestartWhileTheKilledServerIsAnUnreapedZombieResumesItsStudy) {
+  TempDir dir;
+  const std::string db = dir.file("zombie.db");
+  constexpr int kEvaluations = 10'000;
+  json doc = on_multibody(must_show_optimisation(kEvaluations, 5));
+  doc["optimise"]["xtol_rel"] = 0;
+
+  test::ServeProcess first(db, dir.file("serve1.log"));
+  ASSERT_GT(first.port(), 0) << "bikestab serve did not start";
+  std::int64_t id = 0;
+  {
+    httplib::Client client("127.0.0.1", first.port());
+    auto r = client.Post("/api/v1/studies", doc.dump(), kJson);
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 202) << r->body;
+    id = json::parse(r->body)["id"];
+    ASSERT_TRUE(eventually([&] {
+      auto s = client.Get(("/api/v1/studies/" + std::to_string(id)).c_str());
+      return s && s->status == 200 && json::parse(s->body)["status"] == "running";
+    }));
+  }
+  ASSERT_EQ(first.signal_and_leave_zombie(SIGKILL), SIGKILL);
+  ASSERT_EQ(store::StudiesStore(db).get(id)->status, "running") << "the study ended before the kill";
+
+  test::ServeProcess second(db, dir.file("serve2.log"));
+  ASSERT_GT(second.port(), 0);
+  json ended;
+  {
+    httplib::Client client("127.0.0.1", second.port());
+    EXPECT_TRUE(eventually(
+        [&] {
+          auto s = client.Get(("/api/v1/studies/" + std::to_string(id)).c_str());
+          if (!s || s->status != 200) return false;
+          ended = json::parse(s->body);
+          return ended["status"] == "succeeded";
+        },
+        std::chrono::seconds(120)))
+        << ended.dump();
+  }
+  EXPECT_EQ(ended["attempts"], 2);
+  EXPECT_EQ(ended["progress"]["done"], kEvaluations);
+  second.signal_and_wait(SIGTERM);
+  first.signal_and_wait(SIGKILL);  // reaps the zombie
 }
 
 }  // namespace
