@@ -18,6 +18,7 @@ packages=(
   clang-tidy             # scripts/lint.sh (.clang-tidy), run by scripts/test.sh
   clang libclang-rt-14-dev  # libFuzzer targets (fuzz/), run by scripts/test.sh
   nginx                  # the reverse proxy of docker/compose.yaml, tested in front of bikestab
+  python3-yaml           # tests/proxy/compose_test.py parses docker/compose.yaml
   slurm-wlm munge        # a one-node Slurm cluster for the sharded-study test (docker/slurm/)
   # the Python module (python/) and its tests; Debian's python3, not another on PATH
   python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest python3-matplotlib

@@ -13,3 +13,5 @@ target_compile_definitions(studies_test PRIVATE BIKESTAB_EXAMPLES_DIR="${PROJECT
 # The one input boundary through the CLI, the API and study specs.
 bikestab_add_test(boundary_test SOURCES boundary_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
 add_dependencies(boundary_test bikestab)
+# nginx in front of bikestab, and docker/compose.yaml (docs/DEPLOY.md).
+add_subdirectory(proxy)
