@@ -13,6 +13,8 @@ option(BIKESTAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(BIKESTAB_WERROR "Treat warnings as errors" OFF)
 option(BIKESTAB_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(BIKESTAB_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# libFuzzer targets (fuzz/, docs/FUZZING.md): with clang, only the libraries they need.
+option(BIKESTAB_FUZZ "Build only the libFuzzer targets (clang)" OFF)
 
 # Every build puts the executable at <build dir>/bin/bikestab.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
@@ -27,14 +29,32 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(Threads REQUIRED)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(BikestabHelpers)
+
+if(BIKESTAB_FUZZ)
+  # Every library instrumented for the fuzzer (coverage) and address + undefined sanitizers;
+  # the targets link libFuzzer's main. No httplib, CLI, tests, benchmarks or page.
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "BIKESTAB_FUZZ needs clang: CXX=clang++ cmake -DBIKESTAB_FUZZ=ON ...")
+  endif()
+  # -O1 and line tables only: a short build (CI builds this every run), stack traces with lines.
+  add_compile_options(-O1 -gline-tables-only -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+  add_subdirectory(core)
+  add_subdirectory(store)
+  add_subdirectory(studies)
+  add_subdirectory(server)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
 find_package(CLI11 2.1 CONFIG REQUIRED)  # the command line (cli/), header-only
 # Debian's cpp-httplib is a shared library: link it through pkg-config (it carries the
 # CPPHTTPLIB_*_SUPPORT defines the library was built with).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-
-list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
-include(BikestabHelpers)
 
 add_subdirectory(core)
 add_subdirectory(store)

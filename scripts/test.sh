@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds Release and the sanitizer build (address + undefined),
 # lints with clang-tidy after the Release build (scripts/lint.sh), runs every test with ctest
-# in both, and exits non-zero on any failure (a lint failure too; the tests run regardless).
+# in both, then runs each libFuzzer target for BIKESTAB_FUZZ_SECONDS (20) on its seed corpus
+# (scripts/fuzz.sh, docs/FUZZING.md), and exits non-zero on any failure (a lint failure or a
+# fuzzer's finding too; the tests run regardless).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/deps.sh
@@ -21,4 +23,8 @@ for flavour in release sanitize; do
     status=1
   fi
 done
+echo "== fuzz: build and run each target for ${BIKESTAB_FUZZ_SECONDS:-20} s"
+if ! scripts/fuzz.sh "${BIKESTAB_FUZZ_SECONDS:-20}"; then
+  status=1
+fi
 exit $status

@@ -1,4 +1,5 @@
-# bikestab::server: the HTTP service (httplib stays behind this module).
+# bikestab::api: the routes as functions of the request's text (server/api.h), the problem
+# documents and the study workers. No httplib: the fuzz build (fuzz/) links it as it is.
 set(gen ${CMAKE_CURRENT_BINARY_DIR}/generated/server)
 add_custom_command(
   OUTPUT ${gen}/openapi_data.h
@@ -7,19 +8,6 @@ add_custom_command(
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/openapi.json ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
   COMMENT "Embedding server/openapi.json"
   VERBATIM)
-
-add_library(bikestab_server
-  problem.cpp
-  api.cpp
-  server.cpp
-  ${gen}/openapi_data.h
-)
-add_library(bikestab::server ALIAS bikestab_server)
-target_include_directories(bikestab_server PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-# The built web page (the web engineer's build writes it there); --web overrides it.
-target_compile_definitions(bikestab_server PUBLIC BIKESTAB_DEFAULT_WEB_DIR="${CMAKE_BINARY_DIR}/web")
-target_link_libraries(bikestab_server PUBLIC bikestab::core bikestab::store PRIVATE PkgConfig::HTTPLIB Threads::Threads)
-bikestab_warnings(bikestab_server)
 # The studies: routes, worker pool and their OpenAPI paths (docs/STUDIES.md).
 add_custom_command(
   OUTPUT ${gen}/openapi_studies_data.h
@@ -28,5 +16,30 @@ add_custom_command(
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/studies_openapi.json ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
   COMMENT "Embedding server/studies_openapi.json"
   VERBATIM)
-target_sources(bikestab_server PRIVATE studies_routes.cpp study_workers.cpp ${gen}/openapi_studies_data.h)
-target_link_libraries(bikestab_server PUBLIC bikestab::studies)
+
+add_library(bikestab_api
+  problem.cpp
+  api.cpp
+  studies_routes.cpp
+  study_workers.cpp
+  ${gen}/openapi_data.h
+  ${gen}/openapi_studies_data.h
+)
+add_library(bikestab::api ALIAS bikestab_api)
+target_include_directories(bikestab_api PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(bikestab_api PUBLIC bikestab::core bikestab::store bikestab::studies PRIVATE Threads::Threads)
+bikestab_warnings(bikestab_api)
+
+if(BIKESTAB_FUZZ)
+  return()  # the fuzz build has no httplib
+endif()
+
+# bikestab::server: the HTTP service (httplib stays behind this module).
+add_library(bikestab_server
+  server.cpp
+)
+add_library(bikestab::server ALIAS bikestab_server)
+# The built web page (the web engineer's build writes it there); --web overrides it.
+target_compile_definitions(bikestab_server PUBLIC BIKESTAB_DEFAULT_WEB_DIR="${CMAKE_BINARY_DIR}/web")
+target_link_libraries(bikestab_server PUBLIC bikestab::api PRIVATE PkgConfig::HTTPLIB Threads::Threads)
+bikestab_warnings(bikestab_server)

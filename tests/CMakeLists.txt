@@ -15,3 +15,5 @@ bikestab_add_test(boundary_test SOURCES boundary_test.cpp LIBS bikestab::server 
 add_dependencies(boundary_test bikestab)
 # nginx in front of bikestab, and docker/compose.yaml (docs/DEPLOY.md).
 add_subdirectory(proxy)
+# The fuzz targets' corpora replayed (docs/FUZZING.md).
+add_subdirectory(fuzz)

@@ -9,7 +9,8 @@ add_test(NAME proxy_compose COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/compos
                                     $<TARGET_FILE:bikestab>)
 add_test(NAME proxy_nginx_in_front
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/proxy_test.py --bikestab $<TARGET_FILE:bikestab>
-          --nginx ${BIKESTAB_NGINX} --conf ${conf} --limits ${PROJECT_SOURCE_DIR}/core/limits.h)
+          --nginx ${BIKESTAB_NGINX} --conf ${conf} --limits ${PROJECT_SOURCE_DIR}/core/limits.h
+          --reference ${PROJECT_SOURCE_DIR}/tests/data/meijaard2007.json)
 set_tests_properties(proxy_render_conf proxy_compose PROPERTIES TIMEOUT 30)
 # 2,000 sockets through one nginx (~15 s, mostly nginx's 10 s timeouts): alone, on two cores.
 set_tests_properties(proxy_nginx_in_front PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)

@@ -3,7 +3,7 @@ render_conf.py) in front of a real `bikestab serve`, attacked through the proxy:
 
   1. 1,000 connections trickling header bytes one a second, 1,000 idle connections and 40
      uploads that stall after their headers: meanwhile POST /api/v1/band is answered within 1 s
-     with the published benchmark band; none of the attack reaches bikestab; nginx cuts every
+     with the benchmark band of Meijaard et al. 2007 (1e-12); none of the attack reaches bikestab; nginx cuts every
      attacking connection by its header and body timeouts (10 s);
   2. a flood from one client address is refused with 429 problem documents beyond the rate and
      burst, while another address is answered;
@@ -15,7 +15,7 @@ Loopback is all of 127/8, so "clients" are source addresses 127.0.0.x. Both daem
 killed by the kernel (PR_SET_PDEATHSIG) if this process dies first.
 
     /usr/bin/python3 proxy_test.py --bikestab BIN --nginx /usr/sbin/nginx \
-        --conf docker/nginx/nginx.conf --limits core/limits.h
+        --conf docker/nginx/nginx.conf --limits core/limits.h --reference tests/data/meijaard2007.json
 """
 
 import argparse
@@ -36,9 +36,10 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import render_conf  # noqa: E402
 
-# The published benchmark band (Meijaard et al. 2007, Table 2): weave and capsize speeds, m/s,
-# to the 10 digits published.
-V_WEAVE, V_CAPSIZE, PUBLISHED_TOL = 4.292382536, 6.024262015, 1e-9
+# The benchmark band of Meijaard et al. 2007 to 40 digits (tests/data/meijaard2007.json, read in
+# main), to the "published" tier of docs/notation.md.
+REF = {}
+PUBLISHED_TOL = 1e-12
 BAND_BODY = b'{"bicycle": {"preset": "benchmark"}}'
 
 START_DEADLINE = 10.0  # s, for both daemons
@@ -147,8 +148,8 @@ def check_band(status, body, seconds, what, reference):
     check(seconds < ANSWER_DEADLINE, f"{what}: answered in {seconds:.3f} s < {ANSWER_DEADLINE} s")
     check(body == reference, f"{what}: the same bytes as bikestab's own answer")
     j = json.loads(body)
-    check(abs(j["weave_speed"] - V_WEAVE) < PUBLISHED_TOL and abs(j["capsize_speed"] - V_CAPSIZE) < PUBLISHED_TOL,
-          f"{what}: weave {j['weave_speed']}, capsize {j['capsize_speed']} m/s within {PUBLISHED_TOL} of the published band")
+    check(abs(j["weave_speed"] - REF["weave"]) < PUBLISHED_TOL and abs(j["capsize_speed"] - REF["capsize"]) < PUBLISHED_TOL,
+          f"{what}: weave {j['weave_speed']}, capsize {j['capsize_speed']} m/s within {PUBLISHED_TOL} of Meijaard et al. 2007")
 
 
 def check_problem(status, headers, body, want_status, want_type, what):
@@ -368,7 +369,11 @@ def main():
     p.add_argument("--nginx", required=True)
     p.add_argument("--conf", required=True)
     p.add_argument("--limits", required=True)
+    p.add_argument("--reference", required=True, help="tests/data/meijaard2007.json")
     a = p.parse_args()
+    speeds = json.load(open(a.reference))["critical_speeds"]
+    REF["weave"] = float(speeds["weave_speed"]["digits40"])
+    REF["capsize"] = float(speeds["capsize_speed"]["digits40"])
 
     # Descriptors for 2,000+ sockets here; nginx raises its own (worker_rlimit_nofile).
     soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
