@@ -1,21 +1,19 @@
 # bikestab::api: the routes as functions of the request's text (server/api.h), the problem
 # documents and the study workers. No httplib: the fuzz build (fuzz/) links it as it is.
 set(gen ${CMAKE_CURRENT_BINARY_DIR}/generated/server)
-add_custom_command(
-  OUTPUT ${gen}/openapi_data.h
-  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/openapi.json -DOUT=${gen}/openapi_data.h
-          -DNAME=kOpenApiJson -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/openapi.json ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
-  COMMENT "Embedding server/openapi.json"
-  VERBATIM)
-# The studies: routes, worker pool and their OpenAPI paths (docs/STUDIES.md).
-add_custom_command(
-  OUTPUT ${gen}/openapi_studies_data.h
-  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/studies_openapi.json -DOUT=${gen}/openapi_studies_data.h
-          -DNAME=kStudiesOpenApiJson -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/studies_openapi.json ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
-  COMMENT "Embedding server/studies_openapi.json"
-  VERBATIM)
+# <gen>/<out>: the JSON file <in> as the string_view <name>.
+function(bikestab_embed_text in out name)
+  add_custom_command(
+    OUTPUT ${gen}/${out}
+    COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/${in} -DOUT=${gen}/${out} -DNAME=${name}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${in} ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
+    COMMENT "Embedding server/${in}"
+    VERBATIM)
+endfunction()
+bikestab_embed_text(openapi.json openapi_data.h kOpenApiJson)
+# The studies' OpenAPI paths (docs/STUDIES.md).
+bikestab_embed_text(studies_openapi.json openapi_studies_data.h kStudiesOpenApiJson)
 
 add_library(bikestab_api
   problem.cpp
