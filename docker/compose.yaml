@@ -25,12 +25,10 @@ services:
       - /usr/share/bikestab/web
       - --token-file
       - /run/secrets/bikestab_token
-      # The Host names clients use (nginx passes the client's Host on), and 127.0.0.1 for the
-      # image's HEALTHCHECK (curl http://127.0.0.1:8080/api/v1/health).
+      # The name clients use (nginx passes the client's Host on); the loopback names, which the
+      # image's HEALTHCHECK uses, are always allowed.
       - --allow-host
       - ${BIKESTAB_PUBLIC_HOST:-localhost}
-      - --allow-host
-      - 127.0.0.1
     secrets:
       - bikestab_token
     volumes:

@@ -342,6 +342,39 @@ def oversized(proxy, blog, limits_h):
     check(len(reached) == 1, f"bikestab saw only the request within limits (got {len(reached)})")
 
 
+# ---- Latency through the proxy (docs/BENCHMARKS.md; not a test) ----
+
+
+def bench(proxy, direct, n):
+    """Median and 90th percentile of n requests over one keep-alive connection each way,
+    interleaved and paced at 10 a second (under the shipped rate limit of 20 a second)."""
+    import statistics
+
+    conns = {name: http.client.HTTPConnection("127.0.0.1", port, timeout=5, source_address=("127.0.0.20", 0))
+             for name, port in (("direct", direct), ("nginx", proxy))}
+    rows = []
+    for method, path, body in (("GET", "/api/v1/health", None), ("POST", "/api/v1/band", BAND_BODY)):
+        times = {"direct": [], "nginx": []}
+        for _ in range(n):
+            for name, conn in conns.items():
+                t0 = time.perf_counter()
+                conn.request(method, path, body=body, headers={"Content-Type": "application/json"} if body else {})
+                r = conn.getresponse()
+                r.read()
+                times[name].append(time.perf_counter() - t0)
+                if r.status != 200:
+                    raise SystemExit(f"{name} {path}: {r.status}")
+            time.sleep(0.1)
+        med = {k: statistics.median(v) * 1e3 for k, v in times.items()}
+        p90 = {k: statistics.quantiles(v, n=10)[-1] * 1e3 for k, v in times.items()}
+        rows.append((f"{method} {path}", med, p90))
+    print(f"| request ({n} each way) | direct median / p90 (ms) | through nginx median / p90 (ms) | ratio of medians |")
+    print("|---|---|---|---|")
+    for what, med, p90 in rows:
+        print(f"| {what} | {med['direct']:.3f} / {p90['direct']:.3f} | {med['nginx']:.3f} / {p90['nginx']:.3f} | "
+              f"{med['nginx'] / med['direct']:.2f} |")
+
+
 # ---- The configuration's numbers ----
 
 
@@ -370,6 +403,8 @@ def main():
     p.add_argument("--conf", required=True)
     p.add_argument("--limits", required=True)
     p.add_argument("--reference", required=True, help="tests/data/meijaard2007.json")
+    p.add_argument("--bench", type=int, default=0, metavar="N",
+                   help="instead of the attacks, time N requests direct and through nginx")
     a = p.parse_args()
     speeds = json.load(open(a.reference))["critical_speeds"]
     REF["weave"] = float(speeds["weave_speed"]["digits40"])
@@ -408,6 +443,9 @@ def main():
             status, _, reference, _ = request(bport, "POST", "/api/v1/band", BAND_BODY)
             check(status == 200, f"bikestab answers the band directly ({status})")
 
+            if a.bench:
+                bench(pport, bport, a.bench)
+                return 0
             attack_slow_and_idle(pport, bport, blog, reference)
             flood(pport, reference)
             oversized(pport, blog, a.limits)
