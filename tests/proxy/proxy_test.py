@@ -125,17 +125,29 @@ def wait_until_serving(port, name, proc, logs):
 
 
 def bikestab_requests(log_path):
-    """The requests bikestab logged (one JSON line each)."""
-    out = []
-    with open(log_path, errors="replace") as f:
-        for line in f:
-            try:
-                j = json.loads(line)
-            except ValueError:
-                continue
-            if isinstance(j, dict) and "method" in j and "path" in j:
-                out.append(j)
-    return out
+    """The requests bikestab logged (one JSON line each), once its log has settled: a request's
+    line is written after its answer, so wait until no new line comes for 0.3 s (at most 3 s)."""
+
+    def read():
+        out = []
+        with open(log_path, errors="replace") as f:
+            for line in f:
+                try:
+                    j = json.loads(line)
+                except ValueError:
+                    continue
+                if isinstance(j, dict) and "method" in j and "path" in j:
+                    out.append(j)
+        return out
+
+    deadline, last = time.monotonic() + 3, read()
+    while time.monotonic() < deadline:
+        time.sleep(0.3)
+        now = read()
+        if len(now) == len(last):
+            break
+        last = now
+    return last
 
 
 # ---- Checks of answers ----
@@ -255,8 +267,9 @@ def attack_slow_and_idle(proxy, direct, blog, reference):
     for s in refused:  # answered: done with (nginx would keep them for keepalive_timeout)
         s.close()
     stalled = [s for s in stalled if s not in refused]
-    reached = len(bikestab_requests(blog)) - before
-    check(reached == probes, f"bikestab saw only the {probes} probes (got {reached} requests)")
+    seen = bikestab_requests(blog)[before:]
+    check(len(seen) == probes, f"bikestab saw only the {probes} probes (got {len(seen)} requests: "
+          f"{[(r['method'], r['path'], r['status']) for r in seen]})")
 
     # nginx cuts them: headers within client_header_timeout, a stalled body client_body_timeout.
     cutoff = max(CONF["client_header_timeout"], CONF["client_body_timeout"]) + 3
