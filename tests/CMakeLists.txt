@@ -47,3 +47,7 @@ endif()
 # The server's edge: slow, idle and flooding clients against the real `bikestab serve`.
 bikestab_add_test(edge_test SOURCES edge_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
 add_dependencies(edge_test bikestab)
+# nginx in front of bikestab, and docker/compose.yaml (docs/DEPLOY.md).
+add_subdirectory(proxy)
+# The fuzz targets' corpora replayed (docs/FUZZING.md).
+add_subdirectory(fuzz)
