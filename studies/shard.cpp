@@ -241,6 +241,9 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
   summary.evaluations = static_cast<int>(expected);
   json result = result_to_json(spec, summary);  // "points": [] and "best": null, spliced below
   if (best.item) result["best"] = json::parse(best_text);
+  // Stored as job.cpp stores a study's result: the document, and its statistics apart.
+  const std::string statistics = result["statistics"].dump();
+  result.erase("statistics");
   std::string text = result.dump();
   const std::string marker = "\"points\":[]";
   const std::size_t at = text.find(marker);
@@ -253,7 +256,7 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
   const std::int64_t id = out.create(kind_name(spec.kind), spec.name, ref.header.spec, expected);
   out.start(id);
   out.finish(id, "succeeded", expected, best.item ? result["best"].dump() : std::string(), summary.cache.hits, text,
-             "");
+             statistics, "");
   return {id, ref.header.shards, expected, summary.cache.not_computed};
 }
 
