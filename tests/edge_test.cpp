@@ -170,7 +170,7 @@ TEST(EdgeProcess, SlowAndIdleClientsStarveNoOneAndSigtermEndsItWithinTwoSeconds)
   // Heads complete, bodies of 100 bytes sent a byte at a time.
   for (const auto& s : bodies)
     ASSERT_TRUE(
-        s->send("POST /api/v1/band HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+        s->send("POST /api/v1/band HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
                 "Content-Length: 100\r\n\r\n{"));
   // One header byte a second on each slow connection, while the test runs.
   std::atomic<bool> trickling{true};
@@ -348,7 +348,7 @@ TEST_F(EdgeTest, RangeIsIgnoredOnTheApi) {
 TEST_F(EdgeTest, ContentLengthMustBeOneDecimalNumber) {
   for (const std::string cl : {"-1", "1e3", "0x10", " ", "18446744073709551616"}) {
     const std::string a =
-        raw("POST /api/v1/band HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: " + cl +
+        raw("POST /api/v1/band HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\nContent-Length: " + cl +
             "\r\n\r\n{}");
     EXPECT_EQ(status_of(a), 400) << cl << ": " << a;
     const json p = json::parse(body_of(a));
@@ -358,17 +358,17 @@ TEST_F(EdgeTest, ContentLengthMustBeOneDecimalNumber) {
         << p.dump();
   }
   const std::string two =
-      raw("POST /api/v1/band HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 2\r\n"
+      raw("POST /api/v1/band HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\nContent-Length: 2\r\n"
           "Content-Length: 3\r\n\r\n{}");
   EXPECT_EQ(status_of(two), 400) << two;
   const std::string both =
-      raw("POST /api/v1/band HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 2\r\n"
+      raw("POST /api/v1/band HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\nContent-Length: 2\r\n"
           "Transfer-Encoding: chunked\r\n\r\n{}");
   EXPECT_EQ(status_of(both), 400) << both;
   // Over the body limit: 413 at once, without waiting for the body.
   const auto t0 = Clock::now();
   const std::string big = raw(
-      "POST /api/v1/band HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 999999999\r\n\r\n{");
+      "POST /api/v1/band HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\nContent-Length: 999999999\r\n\r\n{");
   EXPECT_EQ(status_of(big), 413) << big;
   EXPECT_LT(Clock::now() - t0, std::chrono::seconds(2));
 }
@@ -379,7 +379,7 @@ TEST_F(EdgeTest, ContentLengthMustBeOneDecimalNumber) {
 TEST_F(EdgeTest, BodiesWithoutLengthAndOneHundredContinue) {
   Socket s(server->port());
   const auto t0 = Clock::now();
-  ASSERT_TRUE(s.send("POST /api/v1/band HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n\r\n"));
+  ASSERT_TRUE(s.send("POST /api/v1/band HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n\r\n"));
   const std::string empty = s.response(std::chrono::milliseconds(3000));
   EXPECT_EQ(status_of(empty), 400) << empty;
   EXPECT_EQ(json::parse(body_of(empty))["type"], "/problems/malformed-json");
@@ -388,7 +388,7 @@ TEST_F(EdgeTest, BodiesWithoutLengthAndOneHundredContinue) {
   Socket e(server->port());
   const std::string body = kBandRequest;
   ASSERT_TRUE(
-      e.send("POST /api/v1/band HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nExpect: "
+      e.send("POST /api/v1/band HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\nExpect: "
              "100-continue\r\nContent-Length: " +
              std::to_string(body.size()) + "\r\n\r\n"));
   char buf[64] = {};
@@ -420,7 +420,7 @@ TEST_F(EdgeTest, HeadLimits) {
 
 TEST_F(EdgeTest, KeepAliveAndPipelinedRequestsAreAnsweredInOrder) {
   Socket s(server->port());
-  const std::string one = "GET /api/v1/health HTTP/1.1\r\nHost: x\r\n\r\n";
+  const std::string one = "GET /api/v1/health HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
   ASSERT_TRUE(s.send(one + post_text("/api/v1/band", kBandRequest)));
   const std::string first = s.response();
   EXPECT_EQ(status_of(first), 200);
@@ -435,7 +435,7 @@ TEST_F(EdgeTest, KeepAliveAndPipelinedRequestsAreAnsweredInOrder) {
 
 TEST_F(EdgeTest, IdleSlowAndKeptAliveConnectionsAtTheirTimeouts) {
   Socket idle(server->port()), slow(server->port()), kept(server->port());
-  const std::string health = "GET /api/v1/health HTTP/1.1\r\nHost: x\r\n\r\n";
+  const std::string health = "GET /api/v1/health HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
   ASSERT_TRUE(kept.send(health));
   ASSERT_EQ(status_of(kept.response()), 200);
   ASSERT_TRUE(slow.send("GET /api/v1/health HTTP/1.1\r\nHost:"));

@@ -56,7 +56,9 @@ grep -q "merged 4 shards into study 1" "$dir/work/merge.log" || fail "the merge 
 
 /usr/bin/python3 - "$dir/single.db" "$dir/merged.db" <<'PY' || fail "the merged result differs from the single run's"
 import sqlite3, sys
-single, merged = (sqlite3.connect(p).execute("SELECT result FROM studies").fetchall() for p in sys.argv[1:3])
+# The stored result document (store/studies_store.h: without the run's cache statistics).
+query = "SELECT r.document FROM studies s JOIN study_results r ON r.id = s.result_id"
+single, merged = (sqlite3.connect(p).execute(query).fetchall() for p in sys.argv[1:3])
 assert len(single) == 1 and len(merged) == 1, (len(single), len(merged))
 a, b = single[0][0], merged[0][0]
 print(f"slurm_test: single run {len(a)} bytes, merged {len(b)} bytes, equal: {a == b}")
