@@ -49,6 +49,14 @@ if(BIKESTAB_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
+# The Python module (python/, after enable_testing: its pytest suite is a ctest test). Not in
+# the sanitizer build: an ASan-instrumented extension loads into the uninstrumented python3 only
+# with the ASan runtime preloaded (LD_PRELOAD), and then ASan reports the interpreter's own
+# allocations; the code it wraps is core/ and studies/, which the sanitizer build tests.
+if(NOT BIKESTAB_SANITIZE)
+  add_subdirectory(python)
+endif()
+
 if(BIKESTAB_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)

@@ -1,21 +1,15 @@
 // bikestab convert: a bicycle written in another parametrisation, as the 26 benchmark
 // parameters (Meijaard et al. 2007 axes: x forward, z down). The JSON output is itself a
 // bicycle file (`bikestab band --bike converted.json`).
-#include <cmath>
 #include <iostream>
 #include <memory>
-#include <numbers>
 
 #include "cli/command.h"
+#include "core/conversion.h"
 #include "core/input.h"
-#include "core/multibody/convert.h"
-#include "core/multibody/equilibrium.h"
-#include "core/multibody/sevilla.h"
 
 namespace bikestab::cli {
 namespace {
-
-using nlohmann::json;
 
 struct ConvertOptions {
   DesignFlags design;
@@ -30,23 +24,10 @@ int convert_command(const ConvertOptions& o) {
     errors.add("--to", json_text(o.to), "must be \"benchmark\" (the only target parametrisation)");
   errors.throw_if_any();
 
-  Params p;
-  std::string how = "already in the benchmark parametrisation; unchanged";
-  if (const Params* benchmark = bike->benchmark()) {
-    p = *benchmark;
-  } else {
-    const auto& s = std::get<multibody::SevillaParams>(bike->params);
-    const double pitch = multibody::equilibrium_pitch(multibody::model_from_sevilla(s));
-    p = multibody::benchmark_from_sevilla(s);
-    how = "converted from the sevilla parametrisation by `bikestab convert` at the equilibrium pitch beta = " +
-          fmt("%.15g", pitch) + " rad (" + fmt("%.10g", pitch * 180 / std::numbers::pi) +
-          " deg, about the y axis, z up); benchmark axes: x forward, y right, z down";
-  }
-  const std::string name = bike->name + (bike->benchmark() ? "" : " (benchmark)");
-
+  const Conversion c = convert_to_benchmark(*bike);
+  const Params& p = c.params;
   if (o.out.json) {
-    print_json(json{
-        {"name", name}, {"parametrisation", "benchmark"}, {"description", how}, {"parameters", params_to_json(p)}});
+    print_json(to_json(c));
     return 0;
   }
   if (o.out.csv) {
@@ -56,7 +37,7 @@ int convert_command(const ConvertOptions& o) {
                 << csv_cell(std::string(param_meaning(i))) << "\n";
     return 0;
   }
-  std::cout << name << ": " << how << "\n";
+  std::cout << c.name << ": " << c.description << "\n";
   for (std::size_t i = 0; i < Params::kCount; ++i) {
     std::string n(kParamNames[i]), unit(param_unit(i));
     n.resize(6, ' ');

@@ -25,6 +25,8 @@ add_library(bikestab_core
   results_json.cpp
   design_key.cpp
   pipeline.cpp
+  conversion.cpp
+  error_report.cpp
   ${gen}/engine_version_data.h
 )
 add_library(bikestab::core ALIAS bikestab_core)

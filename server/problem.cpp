@@ -2,13 +2,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/error_report.h"
 #include "core/input.h"
 
 namespace bikestab::server {
 
 namespace {
-
-constexpr std::size_t kMaxValueChars = 200;
 
 struct StatusInfo {
   int status;
@@ -33,10 +32,7 @@ constexpr StatusInfo kStatuses[] = {
 }  // namespace
 
 Problem invalid_input(const ValidationError& e) {
-  const auto& errors = e.errors();
-  std::string detail = errors.size() == 1 ? errors[0].field + ": " + errors[0].message
-                                          : std::to_string(errors.size()) + " fields are invalid; see errors";
-  return {422, "invalid-input", "Invalid input", std::move(detail), errors};
+  return {422, "invalid-input", "Invalid input", errors_detail(e.errors()), e.errors()};
 }
 
 Problem status_problem(int status, std::string detail) {
@@ -55,16 +51,7 @@ std::string problem_body(const Problem& p, const std::string& instance) {
                       {"status", p.status},
                       {"detail", p.detail},
                       {"instance", instance}};
-  if (!p.errors.empty()) {
-    nlohmann::json list = nlohmann::json::array();
-    for (const auto& e : p.errors) {
-      std::string value = e.value;
-      if (value.size() > kMaxValueChars)
-        value = value.substr(0, kMaxValueChars) + "... (" + std::to_string(e.value.size()) + " characters)";
-      list.push_back({{"field", e.field}, {"value", value}, {"message", e.message}});
-    }
-    j["errors"] = std::move(list);
-  }
+  if (!p.errors.empty()) j["errors"] = errors_json(p.errors);
   // replace: a field name or value may hold invalid UTF-8 from the request.
   return json_text(j);
 }
