@@ -125,55 +125,58 @@ std::optional<Bicycle> read_bicycle_arg(py::handle bicycle, FieldErrors& errors)
   const auto first = text.find_first_not_of(" \t\r\n");
   if (first == std::string::npos || text[first] != '{') return read_preset_name(text, path, errors);
   // The parser names fields from the root of the text, which is the field "bicycle" here.
-  auto under = [&](const std::string& field) { return field.empty() || field == "body" ? path : path + "." + field; };
+  // (MalformedInput, text that is not JSON, propagates: its detail gives the byte offset in the text.)
   json j;
   try {
     j = parse_json_text(text);
   } catch (const ValidationError& e) {
-    for (const auto& err : e.errors()) errors.add(under(err.field), err.value, err.message);
+    for (const auto& err : e.errors())
+      errors.add(err.field == "body" ? path : path + "." + err.field, err.value, err.message);
     return std::nullopt;
-  } catch (const MalformedInput& e) {
-    throw MalformedInput(under(e.field()), e.what());
   }
   return read_bicycle(j, path, errors);
 }
 
-Design read_design(py::handle bicycle, py::handle model) {
-  FieldErrors errors;
+// The bicycle and the model, their errors added to `errors` (reported with those of the other
+// arguments, as the API reports every broken field of a body at once).
+std::optional<Design> read_design(py::handle bicycle, py::handle model, FieldErrors& errors) {
   auto bike = read_bicycle_arg(bicycle, errors);
   std::optional<Model> m;
-  if (!model.is_none()) m = read_model(from_python(model, "model"), "model", errors);
-  errors.throw_if_any();
+  bool model_ok = true;
+  if (!model.is_none()) {
+    m = read_model(from_python(model, "model"), "model", errors);
+    model_ok = m.has_value();
+  }
+  if (!bike || !model_ok) return std::nullopt;
   return make_design(std::move(*bike), m);
 }
 
-double read_speed_arg(py::handle speed) {
+Design read_design(py::handle bicycle, py::handle model) {
   FieldErrors errors;
-  const auto v = read_speed(from_python(speed, "speed"), "speed", errors);
+  auto d = read_design(bicycle, model, errors);
   errors.throw_if_any();
-  return *v;
+  return std::move(*d);
 }
 
 // `speeds`: a 1-D array-like of floats, or {"from": a, "to": b, "step": s}; read by core's
 // read_speeds as the JSON list (or object) would be.
-std::vector<double> read_speeds_arg(py::handle speeds) {
+std::optional<std::vector<double>> read_speeds_arg(py::handle speeds, FieldErrors& errors) {
   json j;
   if (py::isinstance<py::dict>(speeds)) {
     j = from_python(speeds, "speeds");
   } else {
     using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
-    const Array a = Array::ensure(speeds);
-    if (!a || a.ndim() != 1 || py::isinstance<py::str>(speeds))
-      throw ValidationError({{"speeds", py::repr(speeds).cast<std::string>().substr(0, 200),
-                              "must be a 1-D array-like of speeds [m/s] or {\"from\": a, \"to\": b, \"step\": s}"}});
+    const Array a = py::isinstance<py::str>(speeds) ? Array() : Array::ensure(speeds);
+    if (!a || a.ndim() != 1) {
+      errors.add("speeds", py::repr(speeds).cast<std::string>().substr(0, 200),
+                 "must be a 1-D array-like of speeds [m/s] or {\"from\": a, \"to\": b, \"step\": s}");
+      return std::nullopt;
+    }
     j = json::array();
     j.get_ref<json::array_t&>().reserve(static_cast<std::size_t>(a.size()));
     for (py::ssize_t i = 0; i < a.size(); ++i) j.push_back(a.data()[i]);
   }
-  FieldErrors errors;
-  auto out = read_speeds(j, "speeds", errors);
-  errors.throw_if_any();
-  return std::move(*out);
+  return read_speeds(j, "speeds", errors);
 }
 
 // ---- Results ----
@@ -213,13 +216,15 @@ py::list presets_list() {
 }
 
 py::array_t<std::complex<double>> eig(py::handle bicycle, py::handle speed, py::handle model) {
-  const Design d = read_design(bicycle, model);
-  const double v = read_speed_arg(speed);
+  FieldErrors errors;
+  const auto d = read_design(bicycle, model, errors);
+  const auto v = read_speed(from_python(speed, "speed"), "speed", errors);
+  errors.throw_if_any();
   EigenResult r;
   {
     py::gil_scoped_release unlocked;
     Workspace ws{nullptr, &memo(), {}};
-    r = analyse_eigenvalues(d, v, ws);
+    r = analyse_eigenvalues(*d, *v, ws);
   }
   py::array_t<std::complex<double>> out(4);
   for (std::size_t i = 0; i < 4; ++i) out.mutable_at(i) = r.modes[i].s;
@@ -227,13 +232,15 @@ py::array_t<std::complex<double>> eig(py::handle bicycle, py::handle speed, py::
 }
 
 py::dict modes(py::handle bicycle, py::handle speed, py::handle model) {
-  const Design d = read_design(bicycle, model);
-  const double v = read_speed_arg(speed);
+  FieldErrors errors;
+  const auto d = read_design(bicycle, model, errors);
+  const auto v = read_speed(from_python(speed, "speed"), "speed", errors);
+  errors.throw_if_any();
   EigenResult r;
   {
     py::gil_scoped_release unlocked;
     Workspace ws{nullptr, &memo(), {}};
-    r = analyse_eigenvalues(d, v, ws);
+    r = analyse_eigenvalues(*d, *v, ws);
   }
   py::array_t<std::complex<double>> values(4);
   py::array_t<std::complex<double>> vectors({4, 2});
@@ -250,18 +257,20 @@ py::dict modes(py::handle bicycle, py::handle speed, py::handle model) {
   out["labels"] = labels;
   out["eigenvalues"] = values;
   out["eigenvectors"] = vectors;
-  tag(out, d);
+  tag(out, *d);
   return out;
 }
 
 py::dict sweep(py::handle bicycle, py::handle speeds, py::handle model) {
-  const Design d = read_design(bicycle, model);
-  const std::vector<double> v = read_speeds_arg(speeds);
+  FieldErrors errors;
+  const auto d = read_design(bicycle, model, errors);
+  const auto v = read_speeds_arg(speeds, errors);
+  errors.throw_if_any();
   Sweep s;
   {
     py::gil_scoped_release unlocked;
     Workspace ws{nullptr, &memo(), {}};
-    s = analyse_sweep(d, v, ws);
+    s = analyse_sweep(*d, *v, ws);
   }
   const auto n = static_cast<py::ssize_t>(s.speeds.size());
   const auto k = static_cast<py::ssize_t>(s.curves.size());
@@ -287,7 +296,7 @@ py::dict sweep(py::handle bicycle, py::handle speeds, py::handle model) {
   out["eigenvalues"] = values;
   out["labels"] = labels;
   out["stable"] = stable;
-  tag(out, d);
+  tag(out, *d);
   return out;
 }
 
