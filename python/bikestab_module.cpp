@@ -10,10 +10,12 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <array>
 #include <complex>
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/conversion.h"
@@ -190,10 +192,20 @@ py::object optional_speed(const std::optional<double>& x) {
   return x ? py::object(py::float_(*x)) : py::object(py::none());
 }
 
+// The parameter names as Python strings, made once (never freed, like the module).
+const std::array<PyObject*, Params::kCount>& param_names() {
+  static const auto names = [] {
+    std::array<PyObject*, Params::kCount> n{};
+    for (std::size_t i = 0; i < n.size(); ++i) n[i] = py::str(std::string(kParamNames[i])).release().ptr();
+    return n;
+  }();
+  return names;
+}
+
 py::object gradient(const std::optional<Gradient>& g) {
   if (!g) return py::none();
   py::dict d;
-  for (std::size_t i = 0; i < Params::kCount; ++i) d[py::str(std::string(kParamNames[i]))] = (*g)[i] + 0.0;
+  for (std::size_t i = 0; i < Params::kCount; ++i) d[py::handle(param_names()[i])] = (*g)[i] + 0.0;
   return d;
 }
 
@@ -215,33 +227,27 @@ py::list presets_list() {
   return out;
 }
 
-py::array_t<std::complex<double>> eig(py::handle bicycle, py::handle speed, py::handle model) {
+// The eigenvalues at one speed, and the design they are of.
+std::pair<Design, EigenResult> eigen_at_speed(py::handle bicycle, py::handle speed, py::handle model) {
   FieldErrors errors;
-  const auto d = read_design(bicycle, model, errors);
+  auto d = read_design(bicycle, model, errors);
   const auto v = read_speed(from_python(speed, "speed"), "speed", errors);
   errors.throw_if_any();
-  EigenResult r;
-  {
-    py::gil_scoped_release unlocked;
-    Workspace ws{nullptr, &memo(), {}};
-    r = analyse_eigenvalues(*d, *v, ws);
-  }
+  py::gil_scoped_release unlocked;
+  Workspace ws{nullptr, &memo(), {}};
+  EigenResult r = analyse_eigenvalues(*d, *v, ws);
+  return {std::move(*d), r};
+}
+
+py::array_t<std::complex<double>> eig(py::handle bicycle, py::handle speed, py::handle model) {
+  const EigenResult r = eigen_at_speed(bicycle, speed, model).second;
   py::array_t<std::complex<double>> out(4);
   for (std::size_t i = 0; i < 4; ++i) out.mutable_at(i) = r.modes[i].s;
   return out;
 }
 
 py::dict modes(py::handle bicycle, py::handle speed, py::handle model) {
-  FieldErrors errors;
-  const auto d = read_design(bicycle, model, errors);
-  const auto v = read_speed(from_python(speed, "speed"), "speed", errors);
-  errors.throw_if_any();
-  EigenResult r;
-  {
-    py::gil_scoped_release unlocked;
-    Workspace ws{nullptr, &memo(), {}};
-    r = analyse_eigenvalues(*d, *v, ws);
-  }
+  const auto [d, r] = eigen_at_speed(bicycle, speed, model);
   py::array_t<std::complex<double>> values(4);
   py::array_t<std::complex<double>> vectors({4, 2});
   py::list labels;
@@ -257,7 +263,7 @@ py::dict modes(py::handle bicycle, py::handle speed, py::handle model) {
   out["labels"] = labels;
   out["eigenvalues"] = values;
   out["eigenvectors"] = vectors;
-  tag(out, *d);
+  tag(out, d);
   return out;
 }
 
