@@ -410,7 +410,8 @@ void raise_input_error(const std::string& detail, const json& errors, int status
   PyErr_SetObject(g_input_error, e.ptr());
 }
 
-void translate(std::exception_ptr p) {
+// pybind11 calls it with the exception by value (its ExceptionTranslator type).
+void translate(std::exception_ptr p) {  // NOLINT(performance-unnecessary-value-param)
   try {
     if (p) std::rethrow_exception(p);
   } catch (const ValidationError& e) {

@@ -21,6 +21,7 @@ packages=(
   slurm-wlm munge        # a one-node Slurm cluster for the sharded-study test (docker/slurm/)
   # the Python module (python/) and its tests; Debian's python3, not another on PATH
   python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest python3-matplotlib
+  python3-uncertainties  # ufloats (BicycleParameters' values) in the Python module's tests
 )
 # The web page (web/) and its browser tests (tests/web/): headless chromium, and node + npm
 # for `npm ci` unless a node is already on PATH (Debian 12's nodejs is 18, which is enough).
