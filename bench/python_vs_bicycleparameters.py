@@ -10,7 +10,8 @@ sweep: bikestab.sweep(benchmark, 10,001 speeds) against Meijaard2007Model.calc_e
 band:  bikestab.band(benchmark) (exact band and the 52 sensitivities) against BicycleParameters'
        eigenvalues scanned over 0..10 m/s plus brentq at each sign change of max Re: the
        critical_speeds() of ../shared/peers/run_peer.py (which drives the peer; it has no function
-       for the weave and capsize speeds), at its timing sub-command's 1001 scan points.
+       for the weave and capsize speeds), with the 4001 scan points of its `eig` sub-command and
+       the 1001 of its `timing` sub-command.
 Each figure is the best (and the median) of --repeat runs of a loop of calls; wall clock and
 process CPU time. Prints a JSON document.
 """
@@ -58,7 +59,7 @@ def main():
     ap.add_argument("--run-peer", default=str(HERE.parent.parent / "shared/peers/run_peer.py"),
                     help="path of run_peer.py (default: ../shared/peers/run_peer.py)")
     ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--scan", type=int, default=1001, help="scan points of the peer's band search")
+    ap.add_argument("--scan", default="4001,1001", help="scan points of the peer's band search (comma-separated)")
     args = ap.parse_args()
 
     rp = load_run_peer(args.run_peer)
@@ -74,14 +75,18 @@ def main():
         theirs, _ = model.calc_eigen(v=speeds)
         sweep_diff = float(np.max(np.abs(np.sort(ours, axis=1) - np.sort(theirs, axis=1))))
         band = bikestab.band(par)
-        crit = rp.critical_speeds(peer, par, 0.0, 10.0, n=args.scan)
-        speed_diff = max(abs(band["weave_speed"] - crit["weave_speed"]),
-                         abs(band["capsize_speed"] - crit["capsize_speed"]))
+        scans = [int(n) for n in args.scan.split(",")]
+        speed_diff = 0.0
+        for n in scans:
+            crit = rp.critical_speeds(peer, par, 0.0, 10.0, n=n)
+            speed_diff = max(speed_diff, abs(band["weave_speed"] - crit["weave_speed"]),
+                             abs(band["capsize_speed"] - crit["capsize_speed"]))
 
         sweep_ours = timed(lambda: bikestab.sweep(par, speeds), 20, args.repeat)
         sweep_theirs = timed(lambda: model.calc_eigen(v=speeds), 1, args.repeat)
         band_ours = timed(lambda: bikestab.band(par), 2000, args.repeat)
-        band_theirs = timed(lambda: rp.critical_speeds(peer, par, 0.0, 10.0, n=args.scan), 1, args.repeat)
+        band_theirs = {n: timed(lambda n=n: rp.critical_speeds(peer, par, 0.0, 10.0, n=n), 1, args.repeat)
+                       for n in scans}
 
     def ratio(a, b, key):
         return b[key] / a[key]
@@ -95,9 +100,10 @@ def main():
         "sweep_10001": {"bikestab": sweep_ours, "bicycleparameters_calc_eigen": sweep_theirs,
                         "ratio_wall_best": ratio(sweep_ours, sweep_theirs, "wall_best_s"),
                         "ratio_cpu_best": ratio(sweep_ours, sweep_theirs, "cpu_best_s")},
-        "band": {"bikestab": band_ours, "bicycleparameters_scan_brentq": band_theirs, "scan_points": args.scan,
-                 "ratio_wall_best": ratio(band_ours, band_theirs, "wall_best_s"),
-                 "ratio_cpu_best": ratio(band_ours, band_theirs, "cpu_best_s")},
+        "band": {"bikestab": band_ours, **{
+            f"bicycleparameters_scan{n}_brentq": {**t, "ratio_wall_best": ratio(band_ours, t, "wall_best_s"),
+                                                  "ratio_cpu_best": ratio(band_ours, t, "cpu_best_s")}
+            for n, t in band_theirs.items()}},
     }
     json.dump(out, sys.stdout, indent=1)
     print()

@@ -160,8 +160,21 @@ Design read_design(py::handle bicycle, py::handle model) {
   return std::move(*d);
 }
 
+// The speeds of an array, when every one passes core's check_speed and their number is within
+// read_speeds' bounds: the common case, read without naming each element's field
+// ("speeds[i]", a string per speed, most of the reading's cost).
+std::optional<std::vector<double>> plain_speeds(const double* v, std::size_t n) {
+  if (n == 0 || n > limits::kMaxSweepSpeeds) return std::nullopt;
+  static const std::string unnamed;
+  FieldErrors unused;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!check_speed(v[i], unnamed, unused)) return std::nullopt;
+  return std::vector<double>(v, v + n);
+}
+
 // `speeds`: a 1-D array-like of floats, or {"from": a, "to": b, "step": s}; read by core's
-// read_speeds as the JSON list (or object) would be.
+// read_speeds as the JSON list (or object) would be, so a broken rule has the API's fields and
+// messages.
 std::optional<std::vector<double>> read_speeds_arg(py::handle speeds, FieldErrors& errors) {
   json j;
   if (py::isinstance<py::dict>(speeds)) {
@@ -174,9 +187,11 @@ std::optional<std::vector<double>> read_speeds_arg(py::handle speeds, FieldError
                  "must be a 1-D array-like of speeds [m/s] or {\"from\": a, \"to\": b, \"step\": s}");
       return std::nullopt;
     }
+    const auto n = static_cast<std::size_t>(a.size());
+    if (auto plain = plain_speeds(a.data(), n)) return plain;
     j = json::array();
-    j.get_ref<json::array_t&>().reserve(static_cast<std::size_t>(a.size()));
-    for (py::ssize_t i = 0; i < a.size(); ++i) j.push_back(a.data()[i]);
+    j.get_ref<json::array_t&>().reserve(n);
+    for (std::size_t i = 0; i < n; ++i) j.push_back(a.data()[i]);
   }
   return read_speeds(j, "speeds", errors);
 }

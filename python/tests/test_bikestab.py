@@ -215,6 +215,8 @@ def test_critical_speeds_are_published():
     ("sweep", {"bicycle": {"preset": "benchmark"}, "speeds": {"from": 0, "to": 1e6, "step": 1e-3}},
      lambda: bikestab.sweep("benchmark", {"from": 0, "to": 1e6, "step": 1e-3})),
     ("sweep", {"bicycle": {"preset": "benchmark"}, "speeds": []}, lambda: bikestab.sweep("benchmark", [])),
+    ("sweep", {"bicycle": {"preset": "benchmark"}, "speeds": [1.0] * 20_001},
+     lambda: bikestab.sweep("benchmark", np.ones(20_001))),
     ("band", {"bicycle": {"parameters": {**BENCHMARK, "mB": -1, "c": "x"}}},
      lambda: bikestab.band({"parameters": {**BENCHMARK, "mB": -1, "c": "x"}})),
     ("band", {"bicycle": {k: v for k, v in BENCHMARK.items() if k != "w"}},
