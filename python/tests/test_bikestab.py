@@ -297,3 +297,15 @@ def test_plot_bands_example_writes_a_png(tmp_path):
                    timeout=120)
     data = out.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
+
+
+# ---- the type stub ----
+
+def test_stub_declares_every_public_name():
+    import ast
+    stub = ast.parse((SOURCE_DIR / "python/bikestab.pyi").read_text())
+    declared = {n.name for n in stub.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+    public = {k for k, v in vars(bikestab).items() if not k.startswith("_") and callable(v)}
+    assert public <= declared, public - declared
+    assert {n for n in declared if n[0].islower()} == {n for n in public if n[0].islower()}
+    assert all(getattr(bikestab, name).__doc__ for name in public)
