@@ -23,10 +23,11 @@ install(TARGETS bikestab_python LIBRARY DESTINATION ${site})
 install(FILES bikestab.pyi DESTINATION ${site})
 
 if(BIKESTAB_BUILD_TESTS)
-  # pytest with Debian's python3; the CLI's output is the reference of "the same numbers".
+  # pytest with Debian's python3 (no .pyc or pytest cache written into the source tree); the
+  # CLI's output is the reference of "the same numbers", a real `bikestab serve` that of the errors.
   add_test(NAME python_module
     COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(python_module PROPERTIES
-    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;BIKESTAB_BINARY=${CMAKE_BINARY_DIR}/bin/bikestab;BIKESTAB_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLBACKEND=Agg"
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;BIKESTAB_BINARY=${CMAKE_BINARY_DIR}/bin/bikestab;BIKESTAB_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLBACKEND=Agg;PYTHONDONTWRITEBYTECODE=1"
     TIMEOUT 300)
 endif()
