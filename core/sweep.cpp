@@ -1,9 +1,9 @@
 #include "core/sweep.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <stdexcept>
 
 namespace bikestab {
@@ -19,27 +19,47 @@ Sweep sweep(const Canonical& m, const std::vector<double>& speeds, const ModeStr
   Sweep out;
   out.speeds = speeds;
   out.stable.reserve(speeds.size());
-  std::map<std::pair<Mode, int>, ModeCurve> curves;
+  // The curves in the order they appear, found by (mode, branch) in a table: a sweep needs the
+  // labelled eigenvalues only (labelled_roots, no eigenvectors), ~0.1 us a speed.
+  constexpr int kModes = static_cast<int>(Mode::unstable_real) + 1;
+  std::array<int, kModes * 4> slot;
+  slot.fill(-1);
+  std::vector<ModeCurve> curves;
   for (std::size_t k = 0; k < speeds.size(); ++k) {
-    const EigenResult r = eigen_at(m, p, speeds[k], structure);
-    out.stable.push_back(r.stable);
+    const LabelledRoots r = labelled_roots(p, speeds[k], *structure);
+    // Ordered as eigen_at orders them: by mode, then imaginary part, then real part, descending.
+    std::array<int, 4> order{0, 1, 2, 3};
+    std::sort(order.begin(), order.end(), [&r](int x, int y) {
+      if (r.mode[x] != r.mode[y]) return r.mode[x] < r.mode[y];
+      if (r.s[x].imag() != r.s[y].imag()) return r.s[x].imag() > r.s[y].imag();
+      return r.s[x].real() > r.s[y].real();
+    });
+    bool stable = true;
     int branch = 0;
     for (int i = 0; i < 4; ++i) {
-      const auto& e = r.modes[i];
-      branch = (i > 0 && r.modes[i - 1].mode == e.mode) ? branch + 1 : 0;
-      auto [it, fresh] = curves.try_emplace({e.mode, branch});
-      ModeCurve& c = it->second;
-      if (fresh) {
-        c.mode = e.mode;
+      const int j = order[i];
+      const Mode mode = r.mode[j];
+      branch = (i > 0 && r.mode[order[i - 1]] == mode) ? branch + 1 : 0;
+      int& at = slot[static_cast<std::size_t>(static_cast<int>(mode) * 4 + branch)];
+      if (at < 0) {
+        at = static_cast<int>(curves.size());
+        ModeCurve& c = curves.emplace_back();
+        c.mode = mode;
         c.branch = branch;
         c.re.assign(speeds.size(), nan);
         c.im.assign(speeds.size(), nan);
       }
-      c.re[k] = e.s.real();
-      c.im[k] = e.s.imag();
+      ModeCurve& c = curves[static_cast<std::size_t>(at)];
+      c.re[k] = r.s[j].real();
+      c.im[k] = r.s[j].imag();
+      if (!(r.s[j].real() < 0)) stable = false;
     }
+    out.stable.push_back(stable);
   }
-  for (auto& [key, c] : curves) out.curves.push_back(std::move(c));
+  std::sort(curves.begin(), curves.end(), [](const ModeCurve& x, const ModeCurve& y) {
+    return x.mode != y.mode ? x.mode < y.mode : x.branch < y.branch;
+  });
+  out.curves = std::move(curves);
   return out;
 }
 

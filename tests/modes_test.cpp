@@ -201,6 +201,38 @@ TEST(Sweep, ModeCurvesAreContinuousThroughTheBirthOfTheWeavePair) {
   }
 }
 
+// The sweep takes the labelled roots without eigenvectors and files them by (mode, branch):
+// at every speed its curves hold exactly eigen_at's eigenvalues, in eigen_at's order, and its
+// stability flag is eigen_at's (every preset, both sides of the weave's birth, exact equality).
+TEST(Sweep, EveryPointIsEigenAtsEigenvaluesBitForBit) {
+  for (const Preset* p : benchmark_presets()) {
+    const Canonical m = canonical_matrices(*p->bicycle.benchmark());
+    const ModeStructure st = mode_structure(m);
+    const Sweep s = sweep(m, speed_range(0, 12, 0.01), &st);
+    for (std::size_t k = 0; k < s.speeds.size(); ++k) {
+      const EigenResult r = eigen_at(m, s.speeds[k], &st);
+      EXPECT_EQ(s.stable[k], r.stable) << p->name << " v=" << s.speeds[k];
+      std::size_t present = 0;
+      int branch = 0;
+      for (int i = 0; i < 4; ++i) {
+        const auto& e = r.modes[i];
+        branch = (i > 0 && r.modes[i - 1].mode == e.mode) ? branch + 1 : 0;
+        const auto c = std::find_if(s.curves.begin(), s.curves.end(),
+                                    [&](const ModeCurve& x) { return x.mode == e.mode && x.branch == branch; });
+        ASSERT_NE(c, s.curves.end()) << p->name << " " << mode_name(e.mode) << " " << branch;
+        EXPECT_EQ(c->re[k], e.s.real()) << p->name << " v=" << s.speeds[k];
+        EXPECT_EQ(c->im[k], e.s.imag()) << p->name << " v=" << s.speeds[k];
+      }
+      for (const auto& c : s.curves) present += std::isnan(c.re[k]) ? 0 : 1;
+      EXPECT_EQ(present, 4U) << p->name << " v=" << s.speeds[k];
+    }
+    for (std::size_t i = 1; i < s.curves.size(); ++i) {
+      const auto &a = s.curves[i - 1], &b = s.curves[i];
+      EXPECT_TRUE(a.mode < b.mode || (a.mode == b.mode && a.branch < b.branch)) << p->name;
+    }
+  }
+}
+
 TEST(Sweep, BenchmarkWeaveIsBornFromTheTwoPositiveRealRootsAtRest) {
   const Canonical m = canonical_matrices(test::preset("benchmark"));
   const ModeStructure st = mode_structure(m);
