@@ -40,7 +40,7 @@ Sweep sweep(const Canonical& m, const std::vector<double>& speeds, const ModeStr
       const int j = order[i];
       const Mode mode = r.mode[j];
       branch = (i > 0 && r.mode[order[i - 1]] == mode) ? branch + 1 : 0;
-      int& at = slot[static_cast<std::size_t>(static_cast<int>(mode) * 4 + branch)];
+      int& at = slot[static_cast<std::size_t>(mode) * 4 + static_cast<std::size_t>(branch)];
       if (at < 0) {
         at = static_cast<int>(curves.size());
         ModeCurve& c = curves.emplace_back();
