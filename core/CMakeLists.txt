@@ -27,6 +27,7 @@ add_library(bikestab_core
   pipeline.cpp
   conversion.cpp
   error_report.cpp
+  files/bp_text.cpp
   ${gen}/engine_version_data.h
 )
 add_library(bikestab::core ALIAS bikestab_core)

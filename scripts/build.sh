@@ -8,7 +8,7 @@ shift || true
 jobs="${BIKESTAB_JOBS:-$(nproc)}"
 case "$flavour" in
   release)  args=(-DCMAKE_BUILD_TYPE=Release) ;;
-  sanitize) args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DBIKESTAB_SANITIZE=ON -DBIKESTAB_BUILD_BENCHMARKS=OFF) ;;
+  sanitize) args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" -DBIKESTAB_SANITIZE=ON -DBIKESTAB_BUILD_BENCHMARKS=OFF) ;;
   *) echo "usage: scripts/build.sh release|sanitize" >&2; exit 2 ;;
 esac
 cmake -S . -B "build/$flavour" -G Ninja -DBIKESTAB_WERROR=ON "${args[@]}" "$@" >/dev/null

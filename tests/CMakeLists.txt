@@ -1,6 +1,9 @@
 # One line per test program: bikestab_add_test(<name> SOURCES <files> LIBS <targets>).
 bikestab_add_test(core_test SOURCES parameters_test.cpp canonical_test.cpp modes_test.cpp stability_test.cpp
   roots_test.cpp results_json_test.cpp LIBS bikestab::core)
+# BicycleParameters' files and data set (data/bicycleparameters/).
+bikestab_add_test(files_test SOURCES files_test.cpp LIBS bikestab::core)
+target_compile_definitions(files_test PRIVATE BIKESTAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 bikestab_add_test(cli_test SOURCES cli_test.cpp LIBS bikestab::core)
 bikestab_add_test(multibody_test SOURCES multibody_test.cpp LIBS bikestab::core)
 add_dependencies(multibody_test bikestab)  # its CLI tests run the executable

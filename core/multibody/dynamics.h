@@ -9,7 +9,7 @@
 //     rear spin']: c' = P u (P = `partial`, 8 x 3);
 //  3. accelerations: the time derivative of the constraints, d/dt (Jslip c') = 0, obtained by
 //     evaluating the kinematics in TimeDual at (c + t c'), gives the dependent accelerations;
-//     the rear spin acceleration is zero (constant speed, rear spin' = v / rR);
+//     the rear spin acceleration is State::spind (zero at constant speed, rear spin = v / rR);
 //  4. Newton-Euler for the four bodies projected on the partial velocities (Kane's equations):
 //       Q_k = sum_b V_bk . m_b (a_b + g z) + W_bk . (I_b alpha_b + w_b x I_b w_b),
 //     V_bk = Jv_b P_k, W_bk = Jw_b P_k. Constraint forces do no virtual work and drop out.
@@ -41,6 +41,7 @@ struct State {
   Vec2<T> qd = Vec2<T>::Zero();   // rad/s
   Vec2<T> qdd = Vec2<T>::Zero();  // rad/s^2
   T spin = T(0.0);
+  T spind = T(0.0);  // rear wheel spin acceleration, rad/s^2 (0: constant speed)
 };
 
 // The pitch that puts the front wheel on the ground at (lean, steer): Newton in double from
@@ -104,7 +105,7 @@ Motion<T> motion(const Whipple& m, const State<T>& x, double pitch_guess) {
   for (int j = 0; j < 3; ++j) mo.partial(kIndependent[j], j) = T(1.0);
   for (int i = 0; i < 5; ++i) mo.partial.row(kDependent[i]) = Bd.row(i);
   const Vec3<T> u(x.qd(0), x.qd(1), x.spin);
-  const Vec3<T> u_dot(x.qdd(0), x.qdd(1), T(0.0));
+  const Vec3<T> u_dot(x.qdd(0), x.qdd(1), x.spind);
   mo.rates = mo.partial * u;
 
   // 3. accelerations: the t-part of the kinematics at (pose + t pose') is dJ/dt
