@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# clang-tidy (the checks in .clang-tidy) over every production source file (core/,
-# core/multibody/, cli/, store/, server/, studies/; their headers through HeaderFilterRegex),
+# clang-tidy (the checks in .clang-tidy) over every production source file (core/ and its
+# subfolders, cli/, store/, server/, studies/; their headers through HeaderFilterRegex),
 # in parallel, using the compile database of a configured and built build directory (its
 # generated headers must exist): scripts/lint.sh [build dir, default build/release].
 # Exits non-zero on any finding and on any file clang-tidy fails to run on or to parse.
@@ -17,13 +17,13 @@ if [[ ! -f "$db" ]]; then
 fi
 command -v clang-tidy >/dev/null || { echo "lint: clang-tidy not found" >&2; exit 2; }
 
-dirs=(core core/multibody cli store server studies)
+dirs=(core cli store server studies)
 if git rev-parse --is-inside-work-tree >/dev/null 2>&1; then
   patterns=()
-  for d in "${dirs[@]}"; do patterns+=(":(glob)$d/*.cpp"); done
+  for d in "${dirs[@]}"; do patterns+=(":(glob)$d/**/*.cpp"); done
   mapfile -t files < <(git ls-files -- "${patterns[@]}")
 else
-  mapfile -t files < <(for d in "${dirs[@]}"; do find "$d" -maxdepth 1 -name '*.cpp'; done | sort)
+  mapfile -t files < <(for d in "${dirs[@]}"; do find "$d" -name '*.cpp'; done | sort)
 fi
 if [[ ${#files[@]} -eq 0 ]]; then
   echo "lint: no source files found" >&2
