@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <numbers>
 #include <random>
@@ -1377,34 +1378,64 @@ std::int64_t committed_evaluations(const std::string& db) {
   return st.step() ? st.integer(0) : 0;
 }
 
+// The study of the restart tests, on the multibody model, whose linearisations the cache keeps
+// (core/pipeline.h), so that a resumed run has something to replay; big enough to be caught
+// running (~30 us an evaluation), every evaluation made.
+constexpr int kRestartEvaluations = 10'000;
+json restart_study() {
+  json doc = on_multibody(must_show_optimisation(kRestartEvaluations, 5));
+  doc["optimise"]["xtol_rel"] = 0;
+  return doc;
+}
+
+// The status document of study `id` on the server at `port` (null when it does not answer 200).
+json study_status(httplib::Client& client, std::int64_t id) {
+  auto s = client.Get(("/api/v1/studies/" + std::to_string(id)).c_str());
+  return s && s->status == 200 ? json::parse(s->body) : json();
+}
+
+// Submits `doc` and waits until `caught(status)` holds: the study's id, or 0 when either fails.
+std::int64_t submit_and_catch(int port, const json& doc, const std::function<bool(const json&)>& caught) {
+  httplib::Client client("127.0.0.1", port);
+  auto r = client.Post("/api/v1/studies", doc.dump(), kJson);
+  if (!r || r->status != 202) {
+    ADD_FAILURE() << (r ? r->body : "no answer");
+    return 0;
+  }
+  const std::int64_t id = json::parse(r->body)["id"];
+  return eventually([&] {
+    const json status = study_status(client, id);
+    return !status.is_null() && caught(status);
+  })
+             ? id
+             : 0;
+}
+
+// Waits (up to 120 s) for study `id` to succeed: its last status document.
+json wait_until_succeeded(int port, std::int64_t id) {
+  httplib::Client client("127.0.0.1", port);
+  json ended;
+  EXPECT_TRUE(eventually(
+      [&] {
+        ended = study_status(client, id);
+        return !ended.is_null() && ended["status"] == "succeeded";
+      },
+      std::chrono::seconds(120)))
+      << ended.dump();
+  return ended;
+}
+
 TEST(StudyServeProcess, KillMinus9InMidStudyThenRestartGivesTheUninterruptedResult) {
   TempDir dir;
   const std::string db = dir.file("studies.db");
-  // On the multibody model, whose linearisations the cache keeps (core/pipeline.h), so that the
-  // resumed run has something to replay. Big enough to be caught running (~30 us an
-  // evaluation), every evaluation made.
-  constexpr int kEvaluations = 10'000;
-  json doc = on_multibody(must_show_optimisation(kEvaluations, 5));
-  doc["optimise"]["xtol_rel"] = 0;
+  const json doc = restart_study();
 
   test::ServeProcess first(db, dir.file("serve1.log"));
   ASSERT_GT(first.port(), 0) << "bikestab serve did not start";
-  std::int64_t id = 0;
-  int done_at_kill = 0;
-  {
-    httplib::Client client("127.0.0.1", first.port());
-    auto r = client.Post("/api/v1/studies", doc.dump(), kJson);
-    ASSERT_TRUE(r);
-    ASSERT_EQ(r->status, 202) << r->body;
-    id = json::parse(r->body)["id"];
-    ASSERT_TRUE(eventually([&] {
-      auto s = client.Get(("/api/v1/studies/" + std::to_string(id)).c_str());
-      if (!s || s->status != 200) return false;
-      const json j = json::parse(s->body);
-      done_at_kill = j["progress"]["done"];
-      return j["status"] == "running" && done_at_kill > 0 && committed_evaluations(db) > 0;
-    }));
-  }
+  const std::int64_t id = submit_and_catch(first.port(), doc, [&](const json& j) {
+    return j["status"] == "running" && j["progress"]["done"] > 0 && committed_evaluations(db) > 0;
+  });
+  ASSERT_GT(id, 0);
   const int wstatus = first.signal_and_wait(SIGKILL);
   ASSERT_TRUE(WIFSIGNALED(wstatus) && WTERMSIG(wstatus) == SIGKILL);
   std::int64_t committed = 0;
@@ -1421,17 +1452,10 @@ TEST(StudyServeProcess, KillMinus9InMidStudyThenRestartGivesTheUninterruptedResu
   // A new server on the same file resumes the study and finishes it.
   test::ServeProcess second(db, dir.file("serve2.log"));
   ASSERT_GT(second.port(), 0);
-  json ended, result;
+  const json ended = wait_until_succeeded(second.port(), id);
+  json result;
   {
     httplib::Client client("127.0.0.1", second.port());
-    ASSERT_TRUE(eventually(
-        [&] {
-          auto s = client.Get(("/api/v1/studies/" + std::to_string(id)).c_str());
-          if (!s || s->status != 200) return false;
-          ended = json::parse(s->body);
-          return ended["status"] == "succeeded";
-        },
-        std::chrono::seconds(120)));
     auto r = client.Get(("/api/v1/studies/" + std::to_string(id) + "/result").c_str());
     ASSERT_TRUE(r && r->status == 200);
     result = json::parse(r->body);
@@ -1445,7 +1469,7 @@ TEST(StudyServeProcess, KillMinus9InMidStudyThenRestartGivesTheUninterruptedResu
   TempDir other;
   store::ResultCache fresh(other.file("fresh.db"));
   const StudyRun uninterrupted = run(doc, fresh);
-  EXPECT_EQ(result["evaluations"], kEvaluations);
+  EXPECT_EQ(result["evaluations"], kRestartEvaluations);
   EXPECT_EQ(without_statistics(result), without_statistics(uninterrupted.result));
 }
 
@@ -1454,44 +1478,20 @@ TEST(StudyServeProcess, KillMinus9InMidStudyThenRestartGivesTheUninterruptedResu
 TEST(StudyServeProcess, ARestartWhileTheKilledServerIsAnUnreapedZombieResumesItsStudy) {
   TempDir dir;
   const std::string db = dir.file("zombie.db");
-  constexpr int kEvaluations = 10'000;
-  json doc = on_multibody(must_show_optimisation(kEvaluations, 5));
-  doc["optimise"]["xtol_rel"] = 0;
 
   test::ServeProcess first(db, dir.file("serve1.log"));
   ASSERT_GT(first.port(), 0) << "bikestab serve did not start";
-  std::int64_t id = 0;
-  {
-    httplib::Client client("127.0.0.1", first.port());
-    auto r = client.Post("/api/v1/studies", doc.dump(), kJson);
-    ASSERT_TRUE(r);
-    ASSERT_EQ(r->status, 202) << r->body;
-    id = json::parse(r->body)["id"];
-    ASSERT_TRUE(eventually([&] {
-      auto s = client.Get(("/api/v1/studies/" + std::to_string(id)).c_str());
-      return s && s->status == 200 && json::parse(s->body)["status"] == "running";
-    }));
-  }
+  const std::int64_t id =
+      submit_and_catch(first.port(), restart_study(), [](const json& j) { return j["status"] == "running"; });
+  ASSERT_GT(id, 0);
   ASSERT_EQ(first.signal_and_leave_zombie(SIGKILL), SIGKILL);
   ASSERT_EQ(store::StudiesStore(db).get(id)->status, "running") << "the study ended before the kill";
 
   test::ServeProcess second(db, dir.file("serve2.log"));
   ASSERT_GT(second.port(), 0);
-  json ended;
-  {
-    httplib::Client client("127.0.0.1", second.port());
-    EXPECT_TRUE(eventually(
-        [&] {
-          auto s = client.Get(("/api/v1/studies/" + std::to_string(id)).c_str());
-          if (!s || s->status != 200) return false;
-          ended = json::parse(s->body);
-          return ended["status"] == "succeeded";
-        },
-        std::chrono::seconds(120)))
-        << ended.dump();
-  }
+  const json ended = wait_until_succeeded(second.port(), id);
   EXPECT_EQ(ended["attempts"], 2);
-  EXPECT_EQ(ended["progress"]["done"], kEvaluations);
+  EXPECT_EQ(ended["progress"]["done"], kRestartEvaluations);
   second.signal_and_wait(SIGTERM);
   first.signal_and_wait(SIGKILL);  // reaps the zombie
 }
