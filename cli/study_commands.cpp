@@ -121,6 +121,30 @@ void print_result(const json& status, const json& r, std::ostream& out) {
       }
       out << "  best design: " << text << "\n";
     }
+  } else if (r.at("kind") == "sample") {
+    const json& sm = r.at("summary");
+    out << "  " << sm.at("designs") << " designs (" << r.at("sampling").at("method").get<std::string>() << ", seed "
+        << r.at("sampling").at("seed") << "): " << sm.at("not_realisable") << " not realisable, "
+        << sm.at("self_stable") << " self-stable somewhere in the speed range ("
+        << number(sm.at("fraction_self_stable"), "%.3f") << ")\n";
+    for (const auto& [name, d] : sm.at("objectives").items())
+      out << "  " << name << ": " << d.at("count") << " designs, mean " << number(d.at("mean")) << ", std "
+          << number(d.at("std")) << ", min " << number(d.at("min")) << ", median "
+          << number(d.at("quantiles").at("0.5")) << ", max " << number(d.at("max")) << " m/s\n";
+    for (const json& b : r.at("best"))
+      out << "  best design " << b.at("design") << ": " << values_text(b.at("values")) << " ("
+          << intervals_text(b.at("stable_intervals")) << ")\n";
+  } else if (r.at("kind") == "multistart") {
+    const json& obj = r.at("objective");
+    out << "  " << r.at("starts").at("done") << " runs of " << r.at("algorithm").at("name").get<std::string>()
+        << " from " << r.at("starts").at("sampling").get<std::string>() << " starts, objective "
+        << obj.at("name").get<std::string>() << " (" << obj.at("sense").get<std::string>() << ")\n";
+    const json& b = r.at("best");
+    if (!b.is_null() && b.at("realisable").get<bool>())
+      out << "  best: run " << b.at("run") << ", " << obj.at("name").get<std::string>() << " "
+          << number(b.at("objective")) << " m/s" << (b.at("feasible").get<bool>() ? "" : " (violates the constraints)")
+          << ", " << b.at("band").at("description").get<std::string>() << "\n  best design: "
+          << values_text(b.at("variables")) << "\n";
   } else {
     std::size_t unrealisable = 0, never = 0;
     for (const json& p : r.at("points")) {
@@ -147,7 +171,7 @@ void print_result(const json& status, const json& r, std::ostream& out) {
 // Progress on stderr: a redrawn bar on a terminal, a line per tenth otherwise.
 class ProgressView {
  public:
-  ProgressView() : tty_(::isatty(2) != 0) {}
+  explicit ProgressView(std::string noun = "evaluations") : tty_(::isatty(2) != 0), noun_(std::move(noun)) {}
   void update(const studies::Progress& p) {
     if (tty_) {
       const auto now = std::chrono::steady_clock::now();
@@ -155,16 +179,16 @@ class ProgressView {
       last_ = now;
       constexpr int kWidth = 30;
       const int filled = p.total > 0 ? static_cast<int>(static_cast<long>(kWidth) * p.done / p.total) : kWidth;
-      std::fprintf(stderr, "\r[%s%s] %3d%% %d/%d evaluations, %lld from the cache%s", std::string(filled, '#').c_str(),
+      std::fprintf(stderr, "\r[%s%s] %3d%% %d/%d %s, %lld from the cache%s", std::string(filled, '#').c_str(),
                    std::string(kWidth - filled, '.').c_str(), p.total > 0 ? 100 * p.done / p.total : 100, p.done,
-                   p.total, static_cast<long long>(p.cache.hits), best_text(p).c_str());
+                   p.total, noun_.c_str(), static_cast<long long>(p.cache.hits), best_text(p).c_str());
       drawn_ = true;
     } else {
       const int tenth = p.total > 0 ? 10 * p.done / p.total : 10;
       if (tenth <= last_tenth_) return;
       last_tenth_ = tenth;
-      std::fprintf(stderr, "progress %d/%d evaluations (%d%%), %lld from the cache%s\n", p.done, p.total, 10 * tenth,
-                   static_cast<long long>(p.cache.hits), best_text(p).c_str());
+      std::fprintf(stderr, "progress %d/%d %s (%d%%), %lld from the cache%s\n", p.done, p.total, noun_.c_str(),
+                   10 * tenth, static_cast<long long>(p.cache.hits), best_text(p).c_str());
     }
   }
   void finish() {
@@ -181,6 +205,7 @@ class ProgressView {
     return "";
   }
   bool tty_;
+  std::string noun_;
   bool drawn_ = false;
   int last_tenth_ = 0;
   std::chrono::steady_clock::time_point last_{};
@@ -339,13 +364,20 @@ int study_merge(const StudyOptions& a) {
     return 0;
   }
   // From the row, not the result (which holds every point and can be hundreds of megabytes).
+  const std::string kind = status.at("kind").get<std::string>();
+  const char* noun = kind == "multistart" ? " runs, " : kind == "sample" ? " designs, " : " grid points, ";
   std::cout << "merged " << m.shards << " shards into study " << m.study << " of " << a.merged << ": " << m.points
-            << " grid points, " << m.not_computed << " not realisable (`bikestab study show " << m.study << " --db "
-            << a.merged << "` prints the result)\n";
+            << noun << m.not_computed << " not realisable (`bikestab study show " << m.study << " --db " << a.merged
+            << "` prints the result)\n";
   const json& b = status.at("best");
-  if (!b.is_null())
-    std::cout << "  longest stable range: " << number(b.at("stable_range")) << " m/s at " << values_text(b.at("values"))
-              << " (" << intervals_text(b.at("stable_intervals")) << ")\n";
+  if (!b.is_null() && kind == "multistart") {
+    std::cout << "  best: run " << b.at("run") << ", objective " << number(b.at("objective")) << " at "
+              << values_text(b.at("variables")) << "\n";
+  } else if (!b.is_null()) {
+    std::cout << "  " << (kind == "sample" ? "best design" : "longest stable range") << ": "
+              << number(b.at("stable_range")) << " m/s at " << values_text(b.at("values")) << " ("
+              << intervals_text(b.at("stable_intervals")) << ")\n";
+  }
   return 0;
 }
 
@@ -386,10 +418,13 @@ int study_run(const StudyOptions& a) {
   store::StudiesStore db(path);
   const std::int64_t id =
       db.create(studies::kind_name(spec.kind), spec.name, studies::spec_to_json(spec).dump(), spec.total_evaluations());
-  std::fprintf(stderr, "study %lld: %s, %d evaluations at most, database %s\n", static_cast<long long>(id),
-               studies::kind_name(spec.kind).c_str(), spec.total_evaluations(), path.c_str());
+  const std::string noun = spec.kind == studies::Kind::multistart ? "runs"
+                           : spec.kind == studies::Kind::sample   ? "designs"
+                                                                  : "evaluations";
+  std::fprintf(stderr, "study %lld: %s, %d %s at most, database %s\n", static_cast<long long>(id),
+               studies::kind_name(spec.kind).c_str(), spec.total_evaluations(), noun.c_str(), path.c_str());
 
-  ProgressView view;
+  ProgressView view(noun);
   studies::JobOptions o;
   o.studies = &db;
   o.cache = &cache;

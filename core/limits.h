@@ -22,6 +22,9 @@ inline constexpr std::size_t kMaxShardItems = 100'000;
 inline constexpr std::size_t kMaxShardedGridPoints = 1'000'000;
 // Evaluations of one optimisation.
 inline constexpr int kMaxEvaluations = 100'000;
+// Runs of a multi-start optimisation (each at most kMaxEvaluations; in one process all runs
+// together at most kMaxEvaluations, in shards each shard's runs at most kMaxEvaluations).
+inline constexpr std::size_t kMaxStarts = 10'000;
 // Characters of a study's name.
 inline constexpr std::size_t kMaxNameLength = 200;
 // A request body, or a bicycle / study file read by the CLI, in bytes.

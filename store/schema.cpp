@@ -79,6 +79,7 @@ constexpr Migration kMigrations[] = {
     )sql"},
     {7, kStudyResultsMigrationSql},
     {8, kShardMigrationSql},
+    {9, kStudyKindsMigrationSql},
 };
 
 }  // namespace

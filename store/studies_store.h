@@ -77,6 +77,40 @@ inline constexpr std::string_view kStudyResultsMigrationSql = R"sql(
   CREATE INDEX studies_by_result ON studies(result_id);
 )sql";
 
+// Migration 9: the kinds "sample" and "multistart" (docs/STUDIES.md). SQLite cannot change a
+// CHECK constraint, so the table is built again with every column of migrations 2, 4 and 7.
+inline constexpr std::string_view kStudyKindsMigrationSql = R"sql(
+  CREATE TABLE studies_kinds (
+    id         INTEGER PRIMARY KEY,
+    kind       TEXT NOT NULL CHECK (kind IN ('sweep', 'optimise', 'sample', 'multistart')),
+    name       TEXT NOT NULL DEFAULT '',
+    spec       TEXT NOT NULL,
+    status     TEXT NOT NULL CHECK (status IN ('queued', 'running', 'succeeded', 'failed', 'cancelled')),
+    done       INTEGER NOT NULL DEFAULT 0,
+    total      INTEGER NOT NULL,
+    best       TEXT,
+    cache_hits INTEGER NOT NULL DEFAULT 0,
+    attempts   INTEGER NOT NULL DEFAULT 0,
+    error      TEXT,
+    result     TEXT,
+    created    TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now')),
+    started    TEXT,
+    finished   TEXT,
+    updated    TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now')),
+    owner      TEXT,
+    result_id  INTEGER REFERENCES study_results(id),
+    statistics TEXT
+  );
+  INSERT INTO studies_kinds (id, kind, name, spec, status, done, total, best, cache_hits, attempts, error, result,
+                             created, started, finished, updated, owner, result_id, statistics)
+    SELECT id, kind, name, spec, status, done, total, best, cache_hits, attempts, error, result,
+           created, started, finished, updated, owner, result_id, statistics FROM studies;
+  DROP TABLE studies;
+  ALTER TABLE studies_kinds RENAME TO studies;
+  CREATE INDEX studies_by_status ON studies(status, id);
+  CREATE INDEX studies_by_result ON studies(result_id);
+)sql";
+
 // The retention limits (docs/API.md, "Retention").
 struct Retention {
   static constexpr std::int64_t kDefaultMaxStudies = 1000;

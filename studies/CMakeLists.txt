@@ -7,6 +7,7 @@ add_library(bikestab_studies
   runner.cpp
   job.cpp
   shard.cpp
+  sampled.cpp
 )
 add_library(bikestab::studies ALIAS bikestab_studies)
 target_link_libraries(bikestab_studies PUBLIC bikestab::core bikestab::store PRIVATE NLopt::nlopt)

@@ -74,6 +74,7 @@ JobReport run_stored_study(std::int64_t id, const JobOptions& options) {
   std::string best;
   if (spec.kind == Kind::optimise && summary.best) best = design_summary(spec, *summary.best).dump();
   if (spec.kind == Kind::sweep && summary.best_point) best = result["best"].dump();
+  if (spec.kind == Kind::sample || spec.kind == Kind::multistart) best = row_best(spec, result);
   std::string status = "succeeded";
   if (summary.reason == StopReason::cancelled) {
     status = "cancelled";

@@ -3,6 +3,7 @@
 #include "core/input.h"
 #include "core/results_json.h"
 #include "core/sweep.h"
+#include "studies/sampled.h"
 
 namespace bikestab::studies {
 
@@ -27,34 +28,6 @@ json variables_json(const StudySpec& spec, const Params& p) {
 json errors_json(const std::vector<FieldError>& errors) {
   json out = json::array();
   for (const auto& e : errors) out.push_back({{"field", e.field}, {"value", e.value}, {"message", e.message}});
-  return out;
-}
-
-// The full report of one design: its band (core's serialiser, with the sensitivities of the
-// band edges) and its eigenvalues over the speed range.
-json design_report(const StudySpec& spec, const DesignRecord& d, int speeds) {
-  json out = {{"evaluation", d.index >= 0 ? json(d.index) : json(nullptr)},
-              {"parameters", params_to_json(d.params)},
-              {"realisable", d.evaluation.realisable}};
-  if (spec.kind == Kind::optimise) {
-    out["variables"] = variables_json(spec, d.params);
-    out["objective"] = optional_json(d.score.objective);
-    out["feasible"] = d.score.feasible;
-    out["violation"] = d.score.violation;
-    out["merit"] = d.score.merit;
-  }
-  if (!d.evaluation.realisable) {
-    out["errors"] = errors_json(d.evaluation.errors);
-    return out;
-  }
-  out["stable_range"] = stable_length(d.evaluation.stable_intervals, spec.speed_range);
-  Workspace ws;
-  const Canonical m = linearise(spec.design(d.params), ws);
-  const Band band = stability_band(m);
-  const Sensitivities sens = band_sensitivities(d.params, band);
-  out["band"] = to_json(band, &sens);
-  const SpeedRange& r = spec.speed_range;
-  out["eigenvalues"] = to_json(sweep(m, speed_range(r.from, r.to, (r.to - r.from) / (speeds - 1)), &band.structure));
   return out;
 }
 
@@ -125,7 +98,90 @@ void run_sweep(const StudySpec& spec, const StudyOptions& options, DesignEvaluat
   s.best_point = best.item;
 }
 
+void run_items(const StudySpec& spec, const StudyOptions& options, DesignEvaluator& evaluate, StudySummary& s) {
+  const std::size_t n = spec.items();
+  const bool sample = spec.kind == Kind::sample;
+  s.items.reserve(n);
+  ItemsAccumulator acc(spec);
+  std::optional<double> best_rank;
+  json best_item = nullptr;
+  Progress progress;
+  progress.total = static_cast<int>(n);
+  progress.best = [&] { return best_item; };
+  s.reason = StopReason::completed;
+  s.message = sample ? "every design is evaluated" : "every run is finished";
+  const std::function<bool()> cancelled = [&] { return is_cancelled(options); };
+  for (std::size_t item = 0; item < n; ++item) {
+    std::optional<json> doc;
+    if (!cancelled()) doc = sample ? sample_point(spec, item, evaluate) : multistart_run(spec, item, evaluate, cancelled);
+    if (!doc) {
+      s.reason = StopReason::cancelled;
+      s.message = "cancelled after " + std::to_string(s.evaluations) + " of " + std::to_string(n) +
+                  (sample ? " designs" : " runs");
+      break;
+    }
+    if (const auto r = item_rank(spec, *doc); r && (!best_rank || *r > *best_rank)) {
+      best_rank = r;
+      best_item = sample ? *doc : (*doc)["best"];
+    }
+    acc.add(*doc);
+    s.items.push_back(std::move(*doc));
+    ++s.evaluations;
+    if (options.on_progress) {
+      progress.done = s.evaluations;
+      progress.cache = evaluate.counts;
+      options.on_progress(progress);
+    }
+  }
+  s.items_summary = acc.finish();
+}
+
 }  // namespace
+
+// The full report of one design: its band (core's serialiser, with the sensitivities of the
+// band edges) and its eigenvalues over the speed range.
+json design_report(const StudySpec& spec, const DesignRecord& d, int speeds) {
+  json out = {{"evaluation", d.index >= 0 ? json(d.index) : json(nullptr)},
+              {"parameters", params_to_json(d.params)},
+              {"realisable", d.evaluation.realisable}};
+  if (spec.kind == Kind::optimise || spec.kind == Kind::multistart) {
+    out["variables"] = variables_json(spec, d.params);
+    out["objective"] = optional_json(d.score.objective);
+    out["feasible"] = d.score.feasible;
+    out["violation"] = d.score.violation;
+    out["merit"] = d.score.merit;
+  }
+  if (!d.evaluation.realisable) {
+    out["errors"] = errors_json(d.evaluation.errors);
+    return out;
+  }
+  out["stable_range"] = stable_length(d.evaluation.stable_intervals, spec.speed_range);
+  Workspace ws;
+  const Canonical m = linearise(spec.design(d.params), ws);
+  const Band band = stability_band(m);
+  const Sensitivities sens = band_sensitivities(d.params, band);
+  out["band"] = to_json(band, &sens);
+  const SpeedRange& r = spec.speed_range;
+  out["eigenvalues"] = to_json(sweep(m, speed_range(r.from, r.to, (r.to - r.from) / (speeds - 1)), &band.structure));
+  return out;
+}
+
+std::string row_best(const StudySpec& spec, const json& result) {
+  const json& best = result.at("best");
+  if (best.is_null()) return {};
+  if (spec.kind == Kind::sample) return best.empty() ? std::string() : best[0].dump();
+  if (spec.kind == Kind::multistart) {
+    json out = json::object();
+    for (const char* k : {"run", "evaluation", "variables", "objective", "feasible", "stable_range"})
+      if (best.contains(k)) out[k] = best[k];
+    return out.dump();
+  }
+  return best.dump();
+}
+
+std::string items_key(Kind k) {
+  return k == Kind::multistart ? "runs" : "points";
+}
 
 MinimiseOptions minimise_options(const StudySpec& spec) {
   const OptimiseSpec& o = spec.optimise;
@@ -193,8 +249,10 @@ StudySummary run_study(const StudySpec& spec, const StudyOptions& options) {
   DesignEvaluator evaluate(spec, options.cache);
   if (spec.kind == Kind::optimise) {
     run_optimise(spec, options, evaluate, s);
-  } else {
+  } else if (spec.kind == Kind::sweep) {
     run_sweep(spec, options, evaluate, s);
+  } else {
+    run_items(spec, options, evaluate, s);
   }
   s.cache = evaluate.counts;
   return s;
@@ -238,6 +296,32 @@ json result_to_json(const StudySpec& spec, const StudySummary& s) {
     for (const auto& x : s.history_objective) objective.push_back(optional_json(x));
     for (const auto& x : s.history_best) best.push_back(optional_json(x));
     out["history"] = {{"objective", objective}, {"best", best}, {"merit", s.history_merit}};
+  } else if (spec.kind == Kind::sample || spec.kind == Kind::multistart) {
+    json vars = json::array();
+    for (const auto& v : spec.kind == Kind::sample ? spec.sample.variables : spec.optimise.variables)
+      vars.push_back({{"parameter", kParamNames[v.parameter]}, {"min", v.min}, {"max", v.max}});
+    out["variables"] = vars;
+    if (spec.kind == Kind::sample) {
+      out["sampling"] = {{"method", sampling::sampling_name(spec.sample.method)}, {"seed", spec.sample.seed}};
+    } else {
+      const OptimiseSpec& o = spec.optimise;
+      out["algorithm"] = {{"name", o.algorithm}, {"description", algorithm_description(o.algorithm)}, {"seed", o.seed}};
+      out["objective"] = {{"name", objective_name(o.objective)},
+                          {"sense", maximised(o.objective) ? "maximise" : "minimise"},
+                          {"unit", "m/s"},
+                          {"speed_range", {spec.speed_range.from, spec.speed_range.to}}};
+      out["starts"] = {{"count", spec.starts.count},
+                       {"sampling", sampling::sampling_name(spec.starts.method)},
+                       {"seed", o.seed},
+                       {"done", s.evaluations}};
+    }
+    out[items_key(spec.kind)] = s.items;
+    json summary = s.items_summary ? *s.items_summary : [&] {
+      ItemsAccumulator acc(spec);
+      for (const auto& it : s.items) acc.add(it);
+      return acc.finish();
+    }();
+    for (auto& [k, v] : summary.items()) out[k] = std::move(v);
   } else {
     json axes = json::array();
     for (const auto& a : spec.sweep.axes)

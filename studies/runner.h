@@ -80,6 +80,12 @@ struct StudySummary {
   // sweep, in grid order (first axis slowest)
   std::vector<SweepPoint> points;
   std::optional<std::size_t> best_point;  // the longest stable range (first of equals)
+
+  // sample, multistart (studies/sampled.h): the items' JSON in item order (a sample's points,
+  // a multi-start's runs), and what the result says about all of them (ItemsAccumulator::finish;
+  // a merge of shards gives it and leaves `items` empty, splicing their stored text).
+  std::vector<nlohmann::json> items;
+  std::optional<nlohmann::json> items_summary;
 };
 
 // Every evaluation of one study: core's rules (an unrealisable design is counted and never
@@ -122,6 +128,17 @@ nlohmann::json result_to_json(const StudySpec& spec, const StudySummary& summary
 // What the NLopt adapter is given for an optimisation: the variables' bounds, the base design
 // as the starting point, the budget, the seed and the tolerances of the spec.
 MinimiseOptions minimise_options(const StudySpec& spec);
+
+// The full report of one design in an optimisation's result (its band with the sensitivities,
+// its eigenvalues over the speed range at `speeds` speeds).
+nlohmann::json design_report(const StudySpec& spec, const DesignRecord& d, int speeds);
+
+// The key of the result's array of items: "points" (sweep, sample) or "runs" (multistart).
+std::string items_key(Kind k);
+
+// The best design of a finished study's result as the study's row stores it (a sweep's best
+// point, a sample's first best design, a multi-start's best run's design); "" when none.
+std::string row_best(const StudySpec& spec, const nlohmann::json& result);
 
 // The best design so far as stored with the progress (and in the result).
 nlohmann::json design_summary(const StudySpec& spec, const DesignRecord& d);

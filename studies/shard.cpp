@@ -7,6 +7,7 @@
 
 #include "core/design_key.h"
 #include "core/input.h"
+#include "studies/sampled.h"
 
 namespace bikestab::studies {
 
@@ -23,10 +24,26 @@ std::string describe(const store::ShardHeader& h) {
   return "shard " + shard_text(h.shard, h.shards) + " of spec " + h.spec_hash;
 }
 
+// What a study's work items are, in messages.
+std::string item_noun(Kind k) {
+  switch (k) {
+    case Kind::sample: return "designs";
+    case Kind::multistart: return "runs";
+    default: return "grid points";
+  }
+}
+
 std::string join(const std::vector<std::string>& lines) {
   std::string out;
   for (const auto& l : lines) out += (out.empty() ? "" : "\n") + l;
   return out;
+}
+
+Kind kind_of_spec(const std::string& spec_text) {
+  const json j = json::parse(spec_text, nullptr, false);
+  if (j.is_object() && j.contains("kind") && j["kind"] == "sample") return Kind::sample;
+  if (j.is_object() && j.contains("kind") && j["kind"] == "multistart") return Kind::multistart;
+  return Kind::sweep;
 }
 
 }  // namespace
@@ -44,30 +61,35 @@ std::string spec_hash(const std::string& spec_text) {
 }
 
 void check_shardable(const StudySpec& spec, ShardId id) {
-  if (spec.kind != Kind::sweep)
-    throw ValidationError({{"kind", "\"" + kind_name(spec.kind) + "\"", "only a sweep runs in shards"}});
-  const auto items = static_cast<std::int64_t>(spec.sweep.points());
+  if (spec.kind == Kind::optimise)
+    throw ValidationError({{"kind", "\"" + kind_name(spec.kind) + "\"",
+                            "one optimisation runs in one process; a sweep, a sample or a multistart runs in shards"}});
+  const auto items = static_cast<std::int64_t>(spec.items());
+  const std::string noun = item_noun(spec.kind);
   if (id.count < 1 || id.count > items)
     throw ValidationError({{"shards", std::to_string(id.count),
-                            "must be in [1, " + std::to_string(items) + "], the sweep's grid points"}});
+                            "must be in [1, " + std::to_string(items) + "], the study's " + noun}});
   if (id.index < 0 || id.index >= id.count)
     throw ValidationError(
         {{"shard", std::to_string(id.index), "must be in [0, " + std::to_string(id.count - 1) + "]"}});
   const ItemRange r = shard_range(items, id);
-  if (r.end - r.first > static_cast<std::int64_t>(kMaxShardItems))
+  // A multi-start's shard: its runs' evaluations within one optimisation's budget.
+  const std::int64_t per_item = spec.kind == Kind::multistart ? spec.optimise.max_evaluations : 1;
+  const auto cap = spec.kind == Kind::multistart ? static_cast<std::int64_t>(kMaxEvaluations) / per_item
+                                                 : static_cast<std::int64_t>(kMaxShardItems);
+  if (r.end - r.first > cap)
     throw ValidationError(
         {{"shards", std::to_string(id.count),
-          "shard " + shard_text(id.index, id.count) + " would have " + std::to_string(r.end - r.first) +
-              " grid points; at most " + std::to_string(kMaxShardItems) + " per shard: use at least " +
-              std::to_string((items + static_cast<std::int64_t>(kMaxShardItems) - 1) /
-                             static_cast<std::int64_t>(kMaxShardItems)) +
-              " shards"}});
+          "shard " + shard_text(id.index, id.count) + " would have " + std::to_string(r.end - r.first) + " " + noun +
+              "; at most " + std::to_string(cap) + " per shard" +
+              (per_item > 1 ? " (" + std::to_string(kMaxEvaluations) + " evaluations)" : std::string()) +
+              ": use at least " + std::to_string((items + cap - 1) / cap) + " shards"}});
 }
 
 ShardRunReport run_shard(const StudySpec& spec, ShardId id, store::ShardFile& file, const ShardRunOptions& options) {
   check_shardable(spec, id);
   const std::string text = spec_to_json(spec).dump();
-  const auto items = static_cast<std::int64_t>(spec.sweep.points());
+  const auto items = static_cast<std::int64_t>(spec.items());
   const ItemRange range = shard_range(items, id);
 
   ShardRunReport report;
@@ -124,9 +146,23 @@ ShardRunReport run_shard(const StudySpec& spec, ShardId id, store::ShardFile& fi
       cancelled = true;
       break;
     }
-    const SweepPoint pt = sweep_point(spec, static_cast<std::size_t>(next), evaluate);
-    const std::optional<double> length = point_stable_range(spec, pt);
-    json pj = point_json(spec, pt);
+    json pj;
+    std::optional<double> length;  // the item's rank (a sweep's: its stable range)
+    if (spec.kind == Kind::sweep) {
+      const SweepPoint pt = sweep_point(spec, static_cast<std::size_t>(next), evaluate);
+      length = point_stable_range(spec, pt);
+      pj = point_json(spec, pt);
+    } else {
+      std::optional<json> doc = spec.kind == Kind::sample
+                                    ? sample_point(spec, static_cast<std::size_t>(next), evaluate)
+                                    : multistart_run(spec, static_cast<std::size_t>(next), evaluate, options.cancelled);
+      if (!doc) {  // a run cancelled in mid-run is not stored: it is run again on resume
+        cancelled = true;
+        break;
+      }
+      length = item_rank(spec, *doc);
+      pj = std::move(*doc);
+    }
     std::string point = pj.dump();
     const std::optional<std::size_t> was = best.item;
     best.offer(static_cast<std::size_t>(next), length);
@@ -134,7 +170,7 @@ ShardRunReport run_shard(const StudySpec& spec, ShardId id, store::ShardFile& fi
       state.best_item = next;
       state.best_range = *length;
       state.best_point = point;
-      best_json = std::move(pj);
+      best_json = spec.kind == Kind::multistart ? pj["best"] : std::move(pj);
     }
     if (batch.items > 0) batch.points += ',';
     batch.points += point;
@@ -199,7 +235,8 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
     }
     if (s.done != h.end - h.first)
       problems.push_back(s.path + ": " + describe(h) + " is incomplete: " + std::to_string(s.done) + " of " +
-                         std::to_string(h.end - h.first) + " grid points (run its command again to resume it)");
+                         std::to_string(h.end - h.first) + " " + item_noun(kind_of_spec(h.spec)) +
+                         " (run its command again to resume it)");
   }
   for (std::int64_t k = 0; k < ref.header.shards; ++k)
     if (!by_index.contains(k)) {
@@ -210,9 +247,15 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
 
   const StudySpec spec = parse_study_spec(json::parse(ref.header.spec), kMaxShardedGridPoints);
   StudySummary summary;
-  summary.kind = Kind::sweep;
+  summary.kind = spec.kind;
   summary.reason = StopReason::completed;
-  summary.message = "every grid point is evaluated";
+  summary.message = spec.kind == Kind::sweep    ? "every grid point is evaluated"
+                    : spec.kind == Kind::sample ? "every design is evaluated"
+                                                : "every run is finished";
+  // A sample's statistics and best designs, a multi-start's best run: the run's accumulator
+  // over the stored items, parsed, in item order.
+  const bool accumulate = spec.kind != Kind::sweep;
+  ItemsAccumulator acc(spec);
   // The points, in item order, as the text each shard stored; the best by the run's own rule
   // over the shards' bests in shard order (each the first of its equals, so this is the first
   // of the whole grid's).
@@ -230,6 +273,8 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
       expected += b.items;
       if (!points.empty()) points += ',';
       points += b.points;
+      if (accumulate)
+        for (const json& item : json::parse("[" + b.points + "]")) acc.add(item);
     });
     const std::optional<std::size_t> was = best.item;
     if (s->header.best_item) best.offer(static_cast<std::size_t>(*s->header.best_item), s->header.best_range);
@@ -239,13 +284,14 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
     summary.cache.not_computed += s->header.not_computed;
   }
   summary.evaluations = static_cast<int>(expected);
+  if (accumulate) summary.items_summary = acc.finish();
   json result = result_to_json(spec, summary);  // "points": [] and "best": null, spliced below
-  if (best.item) result["best"] = json::parse(best_text);
+  if (best.item && !accumulate) result["best"] = json::parse(best_text);
   // Stored as job.cpp stores a study's result: the document, and its statistics apart.
   const std::string statistics = result["statistics"].dump();
   result.erase("statistics");
   std::string text = result.dump();
-  const std::string marker = "\"points\":[]";
+  const std::string marker = "\"" + items_key(spec.kind) + "\":[]";
   const std::size_t at = text.find(marker);
   if (at == std::string::npos) throw std::logic_error("merge_shards: the result has no empty \"points\"");
   text.insert(at + marker.size() - 1, points);
@@ -255,8 +301,7 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
   store::StudiesStore out(out_path);
   const std::int64_t id = out.create(kind_name(spec.kind), spec.name, ref.header.spec, expected);
   out.start(id);
-  out.finish(id, "succeeded", expected, best.item ? result["best"].dump() : std::string(), summary.cache.hits, text,
-             statistics, "");
+  out.finish(id, "succeeded", expected, row_best(spec, result), summary.cache.hits, text, statistics, "");
   return {id, ref.header.shards, expected, summary.cache.not_computed};
 }
 

@@ -32,7 +32,16 @@ std::optional<std::size_t> parameter(const json& v, const std::string& field, Er
 std::optional<Kind> kind_of(const json& v, Errors& errors) {
   if (v == "sweep") return Kind::sweep;
   if (v == "optimise" || v == "optimize") return Kind::optimise;
-  errors.add("kind", json_text(v), "must be \"sweep\" or \"optimise\"");
+  if (v == "sample") return Kind::sample;
+  if (v == "multistart") return Kind::multistart;
+  errors.add("kind", json_text(v), "must be \"sweep\", \"optimise\", \"sample\" or \"multistart\"");
+  return std::nullopt;
+}
+
+std::optional<sampling::Sampling> sampling_of(const json& v, const std::string& field, Errors& errors) {
+  if (v == "sobol") return sampling::Sampling::sobol;
+  if (v == "lhs") return sampling::Sampling::lhs;
+  errors.add(field, json_text(v), "must be \"sobol\" (scrambled Sobol) or \"lhs\" (Latin hypercube)");
   return std::nullopt;
 }
 
@@ -129,22 +138,23 @@ SweepSpec sweep_of(const json& s, std::size_t max_points, Errors& errors) {
   return out;
 }
 
-std::optional<Objective> objective_of(const json& v, Errors& errors) {
+std::optional<Objective> objective_of(const json& v, const std::string& field, Errors& errors) {
   for (const Objective o : {Objective::stable_range, Objective::weave_speed, Objective::capsize_speed})
     if (v == objective_name(o)) return o;
-  errors.add("optimise.objective", json_text(v), "must be \"stable_range\", \"weave_speed\" or \"capsize_speed\"");
+  errors.add(field, json_text(v), "must be \"stable_range\", \"weave_speed\" or \"capsize_speed\"");
   return std::nullopt;
 }
 
-std::vector<Variable> variables_of(const json& vars, const Params& base, Errors& errors) {
+std::vector<Variable> variables_of(const json& vars, const std::string& section, const Params* base_inside,
+                                   Errors& errors) {
   std::vector<Variable> out;
   if (!vars.is_object() || vars.empty()) {
-    errors.add("optimise.variables", json_text(vars),
+    errors.add(section + ".variables", json_text(vars),
                "must be an object of one or more parameters, each {\"min\", \"max\"}");
     return out;
   }
   for (const auto& [name, bounds] : vars.items()) {
-    const std::string field = "optimise.variables." + name;
+    const std::string field = section + ".variables." + name;
     const auto idx = param_index(name);
     if (!idx) {
       errors.add(field, json_text(bounds), "unknown parameter (expected one of the 26 benchmark parameters)");
@@ -165,7 +175,7 @@ std::vector<Variable> variables_of(const json& vars, const Params& base, Errors&
       errors.add(field + ".max", json_text(bounds["max"]), "must be > " + field + ".min (" + format_number(*lo) + ")");
       continue;
     }
-    const double x0 = base[*idx];
+    const double x0 = base_inside ? (*base_inside)[*idx] : *lo;
     if (!(x0 >= *lo && x0 <= *hi)) {
       errors.add(field, json_text(bounds),
                  "the base design's value " + format_number(x0) +
@@ -178,13 +188,13 @@ std::vector<Variable> variables_of(const json& vars, const Params& base, Errors&
   return out;
 }
 
-std::vector<Constraint> constraints_of(const json& cs, Errors& errors) {
+std::vector<Constraint> constraints_of(const json& cs, const std::string& section, Errors& errors) {
   std::vector<Constraint> out;
-  if (!object_with(cs, "optimise.constraints", {"weave_speed", "capsize_speed", "stable_range"}, errors)) return out;
+  if (!object_with(cs, section + ".constraints", {"weave_speed", "capsize_speed", "stable_range"}, errors)) return out;
   for (const Quantity q : {Quantity::weave_speed, Quantity::capsize_speed, Quantity::stable_range}) {
     const std::string name = quantity_name(q);
     if (!cs.contains(name)) continue;
-    const std::string field = "optimise.constraints." + name;
+    const std::string field = section + ".constraints." + name;
     const json& b = cs[name];
     if (!object_with(b, field, {"min", "max"}, errors)) continue;
     if (b.empty()) {
@@ -202,30 +212,38 @@ std::vector<Constraint> constraints_of(const json& cs, Errors& errors) {
   return out;
 }
 
-OptimiseSpec optimise_of(const json& o, const Params& base, Errors& errors) {
+// "optimise", or "multistart" (whose runs start from a sample, not from the base design, and
+// which also has "starts" and "sampling").
+OptimiseSpec optimise_of(const json& o, const std::string& section, const Params& base, StartsSpec* starts,
+                         Errors& errors) {
   OptimiseSpec out;
   out.algorithm = default_algorithm();
-  if (!object_with(
-          o, "optimise",
-          {"variables", "objective", "constraints", "algorithm", "max_evaluations", "seed", "xtol_rel", "ftol_abs"},
-          errors))
-    return out;
+  const bool ok =
+      starts ? object_with(o, section,
+                           {"variables", "objective", "constraints", "algorithm", "max_evaluations", "seed", "xtol_rel",
+                            "ftol_abs", "starts", "sampling"},
+                           errors)
+             : object_with(
+                   o, section,
+                   {"variables", "objective", "constraints", "algorithm", "max_evaluations", "seed", "xtol_rel", "ftol_abs"},
+                   errors);
+  if (!ok) return out;
   if (!o.contains("variables")) {
-    errors.add("optimise.variables", "missing", "required field");
+    errors.add(section + ".variables", "missing", "required field");
   } else {
-    out.variables = variables_of(o["variables"], base, errors);
+    out.variables = variables_of(o["variables"], section, starts ? nullptr : &base, errors);
   }
   if (o.contains("objective"))
-    if (const auto obj = objective_of(o["objective"], errors)) out.objective = *obj;
-  if (o.contains("constraints")) out.constraints = constraints_of(o["constraints"], errors);
+    if (const auto obj = objective_of(o["objective"], section + ".objective", errors)) out.objective = *obj;
+  if (o.contains("constraints")) out.constraints = constraints_of(o["constraints"], section, errors);
   if (o.contains("algorithm")) {
     const json& a = o["algorithm"];
     if (!a.is_string() || !is_algorithm(a.get<std::string>())) {
-      errors.add("optimise.algorithm", json_text(a),
+      errors.add(section + ".algorithm", json_text(a),
                  "must be the name of an NLopt algorithm, e.g. \"LN_SBPLX\", \"LN_BOBYQA\", \"GN_CRS2_LM\", "
                  "\"GN_ISRES\" (docs/STUDIES.md lists them)");
     } else if (!is_available(a.get<std::string>())) {
-      errors.add("optimise.algorithm", json_text(a),
+      errors.add(section + ".algorithm", json_text(a),
                  "is an NLopt algorithm this build of the library does not provide (StoGO and AGS need NLopt's "
                  "C++ part, LD_LBFGS_NOCEDAL is never built); choose another");
     } else {
@@ -233,25 +251,85 @@ OptimiseSpec optimise_of(const json& o, const Params& base, Errors& errors) {
     }
   }
   if (o.contains("max_evaluations"))
-    if (const auto n = read_integer(o["max_evaluations"], "optimise.max_evaluations", 1, kMaxEvaluations, errors))
+    if (const auto n = read_integer(o["max_evaluations"], section + ".max_evaluations", 1, kMaxEvaluations, errors))
       out.max_evaluations = static_cast<int>(*n);
   if (o.contains("seed"))
-    if (const auto s = read_integer(o["seed"], "optimise.seed", 0, std::int64_t{1} << 53, errors))
+    if (const auto s = read_integer(o["seed"], section + ".seed", 0, std::int64_t{1} << 53, errors))
       out.seed = static_cast<std::uint64_t>(*s);
   for (const char* f : {"xtol_rel", "ftol_abs"}) {
     if (!o.contains(f)) continue;
-    const std::string field = std::string("optimise.") + f;
+    const std::string field = section + "." + f;
     const auto x = read_number(o[f], field, errors);
     if (x && *x < 0) errors.add(field, json_text(o[f]), "must be >= 0 (0 switches the criterion off)");
     if (x && *x >= 0) (std::string_view(f) == "xtol_rel" ? out.xtol_rel : out.ftol_abs) = *x;
   }
+  if (starts) {
+    if (!o.contains("starts")) {
+      errors.add(section + ".starts", "missing", "required field (the number of runs)");
+    } else if (const auto m = read_integer(o["starts"], section + ".starts", 1,
+                                           static_cast<std::int64_t>(limits::kMaxStarts), errors)) {
+      starts->count = *m;
+    }
+    if (o.contains("sampling"))
+      if (const auto m = sampling_of(o["sampling"], section + ".sampling", errors)) starts->method = *m;
+  }
+  return out;
+}
+
+SampleSpec sample_of(const json& o, std::size_t max_points, Errors& errors) {
+  SampleSpec out;
+  if (!object_with(o, "sample", {"variables", "sampling", "designs", "seed", "objective", "best"}, errors)) return out;
+  if (!o.contains("variables")) {
+    errors.add("sample.variables", "missing", "required field");
+  } else {
+    out.variables = variables_of(o["variables"], "sample", nullptr, errors);
+    if (out.variables.size() > sampling::kMaxSobolDimensions)
+      errors.add("sample.variables", std::to_string(out.variables.size()) + " variables", "at most 26");
+  }
+  if (o.contains("sampling"))
+    if (const auto m = sampling_of(o["sampling"], "sample.sampling", errors)) out.method = *m;
+  if (!o.contains("designs")) {
+    errors.add("sample.designs", "missing", "required field (the number of designs)");
+  } else if (const auto n = read_integer(o["designs"], "sample.designs", 1, static_cast<std::int64_t>(max_points),
+                                         errors)) {
+    out.designs = *n;
+  }
+  if (o.contains("seed"))
+    if (const auto v = read_integer(o["seed"], "sample.seed", 0, std::int64_t{1} << 53, errors))
+      out.seed = static_cast<std::uint64_t>(*v);
+  if (o.contains("objective"))
+    if (const auto obj = objective_of(o["objective"], "sample.objective", errors)) out.objective = *obj;
+  if (o.contains("best"))
+    if (const auto k = read_integer(o["best"], "sample.best", 0, kMaxBestDesigns, errors)) out.best = static_cast<int>(*k);
   return out;
 }
 
 }  // namespace
 
 std::string kind_name(Kind k) {
-  return k == Kind::sweep ? "sweep" : "optimise";
+  switch (k) {
+    case Kind::sweep: return "sweep";
+    case Kind::sample: return "sample";
+    case Kind::multistart: return "multistart";
+    case Kind::optimise: break;
+  }
+  return "optimise";
+}
+
+std::vector<double> scale_to_bounds(const std::vector<Variable>& variables, const std::vector<double>& u) {
+  std::vector<double> x(variables.size());
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = variables[i].min + (variables[i].max - variables[i].min) * u[i];
+  return x;
+}
+
+std::size_t StudySpec::items() const {
+  switch (kind) {
+    case Kind::sweep: return sweep.points();
+    case Kind::sample: return static_cast<std::size_t>(sample.designs);
+    case Kind::multistart: return static_cast<std::size_t>(starts.count);
+    case Kind::optimise: break;
+  }
+  return 1;
 }
 
 // In the order of the enumerations.
@@ -293,17 +371,18 @@ std::vector<double> SweepSpec::point(std::size_t item) const {
 }
 
 int StudySpec::total_evaluations() const {
-  return kind == Kind::sweep ? static_cast<int>(sweep.points()) : optimise.max_evaluations;
+  return kind == Kind::optimise ? optimise.max_evaluations : static_cast<int>(items());
 }
 
 StudySpec parse_study_spec(const json& j, std::size_t max_grid_points) {
   Errors errors;
   StudySpec s;
   if (!j.is_object()) throw ValidationError({{"study", json_text(j), "must be a JSON object"}});
-  object_with(j, "", {"kind", "name", "base", "model", "speed_range", "sweep", "optimise"}, errors);
+  object_with(j, "", {"kind", "name", "base", "model", "speed_range", "sweep", "optimise", "sample", "multistart"},
+              errors);
   std::optional<Kind> kind;
   if (!j.contains("kind")) {
-    errors.add("kind", "missing", "required field (\"sweep\" or \"optimise\")");
+    errors.add("kind", "missing", "required field (\"sweep\", \"optimise\", \"sample\" or \"multistart\")");
   } else {
     kind = kind_of(j["kind"], errors);
   }
@@ -327,16 +406,31 @@ StudySpec parse_study_spec(const json& j, std::size_t max_grid_points) {
   if (j.contains("speed_range")) s.speed_range = speed_range_of(j["speed_range"], errors);
   if (kind) {
     s.kind = *kind;
-    const char* section = *kind == Kind::sweep ? "sweep" : "optimise";
-    const char* other = *kind == Kind::sweep ? "optimise" : "sweep";
-    if (j.contains(other))
-      errors.add(other, json_text(j[other]), std::string("not allowed in a study of kind \"") + section + "\"");
+    const std::string section = kind_name(*kind);
+    for (const Kind k : {Kind::sweep, Kind::optimise, Kind::sample, Kind::multistart}) {
+      const std::string other = kind_name(k);
+      if (k != *kind && j.contains(other))
+        errors.add(other, json_text(j[other]), "not allowed in a study of kind \"" + section + "\"");
+    }
     if (!j.contains(section)) {
-      errors.add(section, "missing", std::string("required for a study of kind \"") + section + "\"");
+      errors.add(section, "missing", "required for a study of kind \"" + section + "\"");
     } else if (*kind == Kind::sweep) {
       s.sweep = sweep_of(j["sweep"], max_grid_points, errors);
+    } else if (*kind == Kind::sample) {
+      s.sample = sample_of(j["sample"], max_grid_points, errors);
     } else if (base_ok) {
-      s.optimise = optimise_of(j["optimise"], s.base_params(), errors);
+      const bool multistart = *kind == Kind::multistart;
+      s.optimise = optimise_of(j[section], section, s.base_params(), multistart ? &s.starts : nullptr, errors);
+      if (multistart && s.starts.count > 0 && s.optimise.variables.size() > sampling::kMaxSobolDimensions)
+        errors.add("multistart.variables", std::to_string(s.optimise.variables.size()), "at most 26");
+      // One process runs every start: all their evaluations together within one optimisation's
+      // budget; sharded, each shard's (studies/shard.h, check_shardable).
+      if (multistart && max_grid_points == kMaxGridPoints && s.starts.count > 0 &&
+          s.starts.count * s.optimise.max_evaluations > kMaxEvaluations)
+        errors.add("multistart.starts", std::to_string(s.starts.count),
+                   "starts x max_evaluations (" + std::to_string(s.starts.count * s.optimise.max_evaluations) +
+                       ") must be at most " + std::to_string(kMaxEvaluations) +
+                       " in one process (run it in shards for more: each shard's runs within that budget)");
     }
   }
   errors.throw_if_any();
@@ -353,6 +447,16 @@ json spec_to_json(const StudySpec& s) {
     json axes = json::array();
     for (const auto& a : s.sweep.axes) axes.push_back({{"parameter", kParamNames[a.parameter]}, {"values", a.values}});
     j["sweep"] = {{"axes", axes}};
+  } else if (s.kind == Kind::sample) {
+    const SampleSpec& o = s.sample;
+    json vars = json::object();
+    for (const auto& v : o.variables) vars[std::string(kParamNames[v.parameter])] = {{"min", v.min}, {"max", v.max}};
+    j["sample"] = {{"variables", vars},
+                   {"sampling", sampling::sampling_name(o.method)},
+                   {"designs", o.designs},
+                   {"seed", o.seed},
+                   {"objective", objective_name(o.objective)},
+                   {"best", o.best}};
   } else {
     const OptimiseSpec& o = s.optimise;
     json vars = json::object();
@@ -364,7 +468,8 @@ json spec_to_json(const StudySpec& s) {
       if (c.max) b["max"] = *c.max;
       cons[quantity_name(c.quantity)] = b;
     }
-    j["optimise"] = {{"variables", vars},
+    json& section = j[kind_name(s.kind)];
+    section = {{"variables", vars},
                      {"objective", objective_name(o.objective)},
                      {"constraints", cons},
                      {"algorithm", o.algorithm},
@@ -372,6 +477,10 @@ json spec_to_json(const StudySpec& s) {
                      {"seed", o.seed},
                      {"xtol_rel", o.xtol_rel},
                      {"ftol_abs", o.ftol_abs}};
+    if (s.kind == Kind::multistart) {
+      section["starts"] = s.starts.count;
+      section["sampling"] = sampling::sampling_name(s.starts.method);
+    }
   }
   return j;
 }

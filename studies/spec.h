@@ -13,7 +13,13 @@
 //                 "constraints": {"weave_speed": {"max": 4}, "capsize_speed": {"min": 8},
 //                                 "stable_range": {"min": 2}},
 //                 "algorithm": "GN_CRS2_LM", "max_evaluations": 1000, "seed": 0,
-//                 "xtol_rel": 1e-8, "ftol_abs": 0}}
+//                 "xtol_rel": 1e-8, "ftol_abs": 0},
+//    "sample": {"variables": {"c": {"min": 0, "max": 0.15}, ...}, "sampling": "sobol" | "lhs",
+//               "designs": 1000, "seed": 0, "objective": "stable_range", "best": 10},
+//    "multistart": {...the members of "optimise"..., "starts": 20, "sampling": "sobol" | "lhs"}}
+//
+// Kinds "sample" (sampled designs) and "multistart" (M NLopt runs from a seeded sample of
+// starts): docs/STUDIES.md, "Sampled designs" and "Multi-start optimisation".
 //
 // Parsing checks everything once and throws ValidationError naming each broken field
 // (dotted paths from the document root, e.g. "optimise.variables.c.min"), its value and the
@@ -29,6 +35,7 @@
 
 #include "core/design.h"
 #include "core/limits.h"
+#include "core/sampling/designs.h"
 
 namespace bikestab::studies {
 
@@ -40,7 +47,7 @@ inline constexpr std::size_t kMaxShardItems = limits::kMaxShardItems;           
 inline constexpr int kDefaultMaxEvaluations = 1000;
 inline constexpr double kDefaultXtolRel = 1e-8;
 
-enum class Kind { sweep, optimise };
+enum class Kind { sweep, optimise, sample, multistart };
 enum class Objective { stable_range, weave_speed, capsize_speed };
 // A quantity that constraints bound: the two critical speeds and the stable range.
 enum class Quantity { weave_speed, capsize_speed, stable_range };
@@ -88,6 +95,28 @@ struct OptimiseSpec {
   double ftol_abs = 0;                // NLopt's absolute tolerance on the merit (0: off)
 };
 
+inline constexpr int kDefaultBestDesigns = 10;
+inline constexpr int kMaxBestDesigns = 100;
+
+// Sampled designs: `designs` points of a seeded sample over the variables' bounds.
+struct SampleSpec {
+  std::vector<Variable> variables;  // ascending parameter index; the base's value need not lie inside
+  sampling::Sampling method = sampling::Sampling::sobol;
+  std::int64_t designs = 0;
+  std::uint64_t seed = 0;
+  Objective objective = Objective::stable_range;  // ranks the best designs
+  int best = kDefaultBestDesigns;                 // how many of the best designs the result lists
+};
+
+// Multi-start optimisation: the runs' starts (the optimisation's "seed" seeds them too).
+struct StartsSpec {
+  std::int64_t count = 0;  // M
+  sampling::Sampling method = sampling::Sampling::sobol;
+};
+
+// The values of `variables` at point `u` of the unit cube: min + (max - min) u, per variable.
+std::vector<double> scale_to_bounds(const std::vector<Variable>& variables, const std::vector<double>& u);
+
 struct StudySpec {
   Kind kind = Kind::optimise;
   std::string name;
@@ -100,9 +129,15 @@ struct StudySpec {
   Design design(const Params& p) const { return {{{}, p}, model}; }
   SpeedRange speed_range;
   SweepSpec sweep;        // kind == sweep
-  OptimiseSpec optimise;  // kind == optimise
+  OptimiseSpec optimise;  // kind == optimise, multistart (max_evaluations per run)
+  SampleSpec sample;      // kind == sample
+  StartsSpec starts;      // kind == multistart
 
-  // Evaluations the study will make at most (grid points, or max_evaluations).
+  // The work items of the study: grid points, sampled designs, runs (1 for an optimisation).
+  std::size_t items() const;
+
+  // What its progress counts at most: evaluations (grid points, designs, max_evaluations) or, for
+  // a multistart, runs.
   int total_evaluations() const;
 };
 
