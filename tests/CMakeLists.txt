@@ -22,7 +22,8 @@ add_dependencies(security_test bikestab)  # runs `bikestab serve` and `bikestab 
 bikestab_add_test(shard_test SOURCES shard_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
 add_dependencies(shard_test bikestab)  # runs `bikestab study` as shard processes and `bikestab serve`
 # Sampled designs and multi-start optimisation: samplers, statistics, sharded = unsharded.
-bikestab_add_test(sampling_test SOURCES sampling_test.cpp LIBS bikestab::studies)
+bikestab_add_test(sampling_test SOURCES sampling_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
+add_dependencies(sampling_test bikestab)  # runs `bikestab serve`
 # A sharded study on a real one-node Slurm cluster (tests/slurm/cluster.sh starts and stops its
 # own munged, slurmctld and slurmd): the shipped sbatch array and its afterok merge.
 add_test(NAME slurm_sharded_study COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh $<TARGET_FILE:bikestab>)

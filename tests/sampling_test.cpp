@@ -6,14 +6,17 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <thread>
 
 #include "core/sampling/designs.h"
 #include "store/shard_store.h"
 #include "store/studies_store.h"
 #include "studies/sampled.h"
 #include "studies/shard.h"
+#include "serve_process.h"
 #include "temp_dir.h"
 #include <gtest/gtest.h>
+#include <httplib.h>
 
 namespace bikestab {
 namespace {
@@ -354,6 +357,47 @@ TEST(SampledStudySpecs, BrokenFieldsAreNamed) {
   json far = multistart_spec_json("lhs", 2, 0);
   far["multistart"]["variables"]["c"] = {{"min", 0.1}, {"max", 0.2}};
   EXPECT_TRUE(fields(far).empty());
+}
+
+// POST /api/v1/studies takes the new kinds through the same spec reader; the served result is
+// the one the runner gives in one process (statistics aside).
+TEST(SampledStudiesApi, PostedSampleAndMultistartRunAndBadSpecsAreNamed) {
+  TempDir dir;
+  test::ServeProcess srv(dir.file("api.db"), dir.file("serve.log"));
+  ASSERT_GT(srv.port(), 0);
+  httplib::Client client("127.0.0.1", srv.port());
+  for (const json& doc : {sample_spec_json("lhs", 120, 5), multistart_spec_json("sobol", 4, 9)}) {
+    auto posted = client.Post("/api/v1/studies", doc.dump(), "application/json");
+    ASSERT_TRUE(posted);
+    ASSERT_EQ(posted->status, 202) << posted->body;
+    const std::string self = json::parse(posted->body)["links"]["self"];
+    json status;
+    for (int i = 0; i < 600; ++i) {
+      auto got = client.Get(self.c_str());
+      ASSERT_TRUE(got && got->status == 200);
+      status = json::parse(got->body);
+      if (status["status"] != "queued" && status["status"] != "running") break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    ASSERT_EQ(status["status"], "succeeded") << status.dump();
+    EXPECT_EQ(status["kind"], doc["kind"]);
+    EXPECT_EQ(status["progress"]["done"], status["progress"]["total"]);
+    EXPECT_FALSE(status["best"].is_null());
+    auto result = client.Get((self + "/result").c_str());
+    ASSERT_TRUE(result && result->status == 200);
+    json r = json::parse(result->body);
+    r.erase("statistics");
+    EXPECT_EQ(r.dump(), run_in_one(studies::parse_study_spec(doc)).dump());
+  }
+  json bad = sample_spec_json("sobol", 50000, 0);  // above a request's 40,000 designs
+  bad["sample"]["variables"]["zz"] = {{"min", 0}, {"max", 1}};
+  auto refused = client.Post("/api/v1/studies", bad.dump(), "application/json");
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(refused->status, 422);
+  const json problem = json::parse(refused->body);
+  std::set<std::string> fields;
+  for (const auto& e : problem["errors"]) fields.insert(e["field"].get<std::string>());
+  EXPECT_EQ(fields, (std::set<std::string>{"sample.designs", "sample.variables.zz"}));
 }
 
 }  // namespace
