@@ -199,15 +199,16 @@ class RecordingStore : public ResultStore {
 // ---- Spec ----
 
 TEST(StudySpec, ErrorsNameTheFieldTheValueAndTheRule) {
-  expect_error({{"base", {{"preset", "benchmark"}}}}, "kind", "missing", "required field (\"sweep\" or \"optimise\")");
+  expect_error({{"base", {{"preset", "benchmark"}}}}, "kind", "missing",
+               "required field (\"sweep\", \"optimise\", \"sample\" or \"multistart\")");
   expect_error({{"kind", "grid"}, {"base", {{"preset", "benchmark"}}}}, "kind", "\"grid\"",
-               "must be \"sweep\" or \"optimise\"");
+               "must be \"sweep\", \"optimise\", \"sample\" or \"multistart\"");
   expect_error(json::array(), "study", "[]", "must be a JSON object");
 
   json doc = must_show_optimisation();
   doc["colour"] = "red";
   expect_error(doc, "colour", "\"red\"",
-               "unknown field (allowed: kind, name, base, model, speed_range, sweep, optimise)");
+               "unknown field (allowed: kind, name, base, model, speed_range, sweep, optimise, sample, multistart)");
 
   doc = must_show_optimisation();
   doc["optimise"]["variables"]["q"] = {{"min", 0}, {"max", 1}};
