@@ -64,7 +64,7 @@ void ShardFile::append(const ShardBatch& batch, const ShardHeader& h) {
   }
 }
 
-void ShardFile::for_each(const std::function<void(const ShardBatch&)>& f) {
+void ShardFile::for_each(const std::function<void(ShardBatch&)>& f) {
   auto st = db_.prepare("SELECT first_item, items, points FROM shard_batches ORDER BY first_item");
   ShardBatch b;
   while (st.step()) {

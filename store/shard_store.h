@@ -76,7 +76,7 @@ class ShardFile {
   // `h`, in one transaction.
   void append(const ShardBatch& batch, const ShardHeader& h);
   // Every stored batch in item order.
-  void for_each(const std::function<void(const ShardBatch&)>& f);
+  void for_each(const std::function<void(ShardBatch&)>& f);  // f may move the points out
 
   const std::string& path() const { return db_.path(); }
 

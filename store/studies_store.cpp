@@ -276,11 +276,17 @@ bool StudiesStore::finish(std::int64_t id, std::string_view status, std::int64_t
     }
     std::string final_status(status), final_error(error);
     std::int64_t result_id = 0;
+    const auto hash = document.empty() ? 0 : static_cast<std::int64_t>(key_hash(document));
     if (!document.empty()) {
-      const auto hash = static_cast<std::int64_t>(key_hash(document));
-      auto same = db_.prepare("SELECT id FROM study_results WHERE hash = ? AND document = ?");
-      same.bind(1, hash).bind(2, document);
-      if (same.step()) result_id = same.integer(0);
+      // The document is compared only with those of its hash (a merged study's can be hundreds
+      // of megabytes: binding it costs a copy).
+      auto candidate = db_.prepare("SELECT 1 FROM study_results WHERE hash = ?");
+      candidate.bind(1, hash);
+      if (candidate.step()) {
+        auto same = db_.prepare("SELECT id FROM study_results WHERE hash = ? AND document = ?");
+        same.bind(1, hash).bind(2, document);
+        if (same.step()) result_id = same.integer(0);
+      }
     }
     if (!document.empty() && result_id == 0) {
       // The document, and the row written anew beside its old pages.
@@ -302,7 +308,7 @@ bool StudiesStore::finish(std::int64_t id, std::string_view status, std::int64_t
                       " and no ended study is left to delete";
       } else {
         db_.prepare("INSERT INTO study_results(hash, document) VALUES (?, ?)")
-            .bind(1, static_cast<std::int64_t>(key_hash(document)))
+            .bind(1, hash)
             .bind(2, document)
             .step();
         auto last = db_.prepare("SELECT last_insert_rowid()");

@@ -259,22 +259,23 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
   // The points, in item order, as the text each shard stored; the best by the run's own rule
   // over the shards' bests in shard order (each the first of its equals, so this is the first
   // of the whole grid's).
-  std::string points;
+  std::vector<std::string> batches;  // moved out of the files, joined once below
+  std::size_t points_bytes = 0;
   BestPoint best;
   std::string best_text;
   std::int64_t expected = 0;
   for (const auto& entry : by_index) {
     const ShardStatus* s = entry.second;  // a plain variable: lambdas capture no structured binding in clang 14
     store::ShardFile file(s->path);
-    file.for_each([&](const store::ShardBatch& b) {
+    file.for_each([&](store::ShardBatch& b) {
       if (b.first != expected)
         throw ShardError(s->path + ": a batch of items from " + std::to_string(b.first) + " where item " +
                          std::to_string(expected) + " was expected (the file is damaged)");
       expected += b.items;
-      if (!points.empty()) points += ',';
-      points += b.points;
       if (accumulate)
         for (const json& item : json::parse("[" + b.points + "]")) acc.add(item);
+      points_bytes += b.points.size() + 1;
+      batches.push_back(std::move(b.points));
     });
     const std::optional<std::size_t> was = best.item;
     if (s->header.best_item) best.offer(static_cast<std::size_t>(*s->header.best_item), s->header.best_range);
@@ -290,11 +291,20 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
   // Stored as job.cpp stores a study's result: the document, and its statistics apart.
   const std::string statistics = result["statistics"].dump();
   result.erase("statistics");
-  std::string text = result.dump();
+  const std::string skeleton = result.dump();
   const std::string marker = "\"" + items_key(spec.kind) + "\":[]";
-  const std::size_t at = text.find(marker);
+  const std::size_t at = skeleton.find(marker);
   if (at == std::string::npos) throw std::logic_error("merge_shards: the result has no empty \"points\"");
-  text.insert(at + marker.size() - 1, points);
+  // One allocation of the whole document: the skeleton with the items' texts spliced in.
+  std::string text;
+  text.reserve(skeleton.size() + points_bytes);
+  text.append(skeleton, 0, at + marker.size() - 1);
+  for (std::size_t i = 0; i < batches.size(); ++i) {
+    if (i > 0) text += ',';
+    text += batches[i];
+    std::string().swap(batches[i]);
+  }
+  text.append(skeleton, at + marker.size() - 1);
 
   if (const auto dir = std::filesystem::path(out_path).parent_path(); !dir.empty())
     std::filesystem::create_directories(dir);
