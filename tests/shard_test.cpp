@@ -248,8 +248,9 @@ std::int64_t committed(const std::string& path) {
 
 TEST(ShardedSweep, KilledShardResumesToTheSameResult) {
   TempDir dir;
-  // 40,000 multibody points in 2 shards: each is long enough (~1 s) to be killed in mid-run.
-  const json doc = sweep_doc({axis("c", 0.0, 0.2, 200), axis("lam", 0.1, 0.5, 200)}, "multibody");
+  // 10,000 multibody points in 2 shards: each (~1 s here) is long enough to be killed in mid-run,
+  // right after its first commit (250 ms). (40,000 before: 18 s of CI for the same check.)
+  const json doc = sweep_doc({axis("c", 0.0, 0.2, 100), axis("lam", 0.1, 0.5, 100)}, "multibody");
   const std::string spec = write(dir, "spec.json", doc);
   const std::string single = single_run(dir, spec);
 
@@ -262,7 +263,7 @@ TEST(ShardedSweep, KilledShardResumesToTheSameResult) {
   ASSERT_TRUE(started) << read_text(dir.file("k1.log"));
   ASSERT_TRUE(WIFSIGNALED(st)) << "the shard ended before the kill: make it bigger";
   const std::int64_t at_kill = committed(victim);
-  ASSERT_LT(at_kill, 20'000);
+  ASSERT_LT(at_kill, 5'000);
 
   // Incomplete: refused by the merge, with its file and its progress.
   const pid_t other = spawn({"study", "run", spec, "--shard", "0/2", "--db", dir.file("k0.db")}, dir.file("k0.log"));
@@ -270,7 +271,7 @@ TEST(ShardedSweep, KilledShardResumesToTheSameResult) {
   auto m = merge(dir.file("early.db"), {dir.file("k0.db"), victim});
   EXPECT_EQ(m.status, 4) << m.out;
   EXPECT_NE(m.out.find(victim + ": shard 1/2 of spec "), std::string::npos) << m.out;
-  EXPECT_NE(m.out.find(" is incomplete: " + std::to_string(at_kill) + " of 20000 grid points"), std::string::npos)
+  EXPECT_NE(m.out.find(" is incomplete: " + std::to_string(at_kill) + " of 5000 grid points"), std::string::npos)
       << m.out;
 
   // Resumed from its own file, with the same command.
@@ -278,7 +279,7 @@ TEST(ShardedSweep, KilledShardResumesToTheSameResult) {
   ASSERT_EQ(again.status, 0) << again.out;
   const json report = json::parse(again.out);
   EXPECT_EQ(report["resumed_at"], at_kill);
-  EXPECT_EQ(report["progress"]["done"], 20'000);
+  EXPECT_EQ(report["progress"]["done"], 5'000);
 
   m = merge(dir.file("merged.db"), {dir.file("k0.db"), victim});
   ASSERT_EQ(m.status, 0) << m.out;
@@ -288,7 +289,7 @@ TEST(ShardedSweep, KilledShardResumesToTheSameResult) {
   // computed again, its linearisation then a cache hit): every point and all else the same bits.
   const json stats = merged["statistics"];
   EXPECT_EQ(stats["cache_hits"].get<int>() + stats["cache_misses"].get<int>() + stats["not_computed"].get<int>(),
-            40'000)
+            10'000)
       << stats.dump();
   merged.erase("statistics");
   expected.erase("statistics");
