@@ -154,7 +154,9 @@ std::vector<Variable> variables_of(const json& vars, const std::string& section,
     return out;
   }
   for (const auto& [name, bounds] : vars.items()) {
-    const std::string field = section + ".variables." + name;
+    std::string field = section;
+    field += ".variables.";
+    field += name;
     const auto idx = param_index(name);
     if (!idx) {
       errors.add(field, json_text(bounds), "unknown parameter (expected one of the 26 benchmark parameters)");
@@ -194,7 +196,9 @@ std::vector<Constraint> constraints_of(const json& cs, const std::string& sectio
   for (const Quantity q : {Quantity::weave_speed, Quantity::capsize_speed, Quantity::stable_range}) {
     const std::string name = quantity_name(q);
     if (!cs.contains(name)) continue;
-    const std::string field = section + ".constraints." + name;
+    std::string field = section;
+    field += ".constraints.";
+    field += name;
     const json& b = cs[name];
     if (!object_with(b, field, {"min", "max"}, errors)) continue;
     if (b.empty()) {
