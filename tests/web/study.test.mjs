@@ -116,4 +116,21 @@ run('study', async (t) => {
   t.check('the designs computed before the cancel are mapped', (await t.text('#study-summary')).includes('of 40000 evaluations'));
   t.check('the start button works again', await page.locator('#study-start').isEnabled());
   await t.shot('sweep-cancelled', page.locator('#studies-panel'));
+
+  // a sample of 64 designs over the trail (scrambled Sobol): the statistics table and the best designs
+  await page.locator('#study-kind').selectOption('sample');
+  await page.locator('#study-objective').selectOption('stable_range');
+  await page.locator('#study-vars .var-min').first().fill('0.02');
+  await page.locator('#study-vars .var-max').first().fill('0.2');
+  await page.locator('#study-max-evals').fill('64');
+  await page.locator('#study-start').click();
+  await page.waitForFunction(() => !document.getElementById('study-sampled-result').hidden
+    || document.getElementById('study-error').textContent !== '');
+  t.check('the sample succeeds', (await page.locator('#study-progress').getAttribute('data-status')) === 'succeeded', await t.text('#study-error'));
+  const sampled = await t.text('#study-sampled-result');
+  t.check('its table lists the statistics of the stable range', sampled.includes('stable range') && sampled.includes('median'), sampled);
+  t.check('and the best designs', (await page.locator('#study-sampled-result table').nth(1).locator('tbody tr').count()) === 10);
+  const summary = await t.text('#study-summary');
+  t.check('the summary counts 64 designs', /^64 designs \(sobol, seed 1\)/.test(summary), summary);
+  await t.shot('sample-result', page.locator('#studies-panel'));
 });

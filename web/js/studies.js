@@ -7,6 +7,7 @@
 import { request, getJson, ApiError } from './api.js';
 import { NAMES, FIELD_BY_NAME, displayValue, parseInput, fmt } from './params.js';
 import { drawHeatmap } from './heatmap.js';
+import { showSampled } from './sampled.js';
 
 const $ = (id) => document.getElementById(id);
 const POLL_MS = 300;
@@ -83,7 +84,7 @@ export class Studies {
   }
 
   onKind() {
-    const opt = this.kind() === 'optimise';
+    const opt = this.kind() !== 'sweep';  // optimise, sample: variables with bounds
     for (const el of document.querySelectorAll('#study-form .opt-only')) el.hidden = !opt;
     $('study-help').textContent = opt
       ? 'The optimiser changes the chosen parameters within their bounds, starting from the bicycle in the editor.'
@@ -103,7 +104,7 @@ export class Studies {
     const lo = v === 0 ? -0.1 : Math.min(v * 0.5, v * 1.5);
     const hi = v === 0 ? 0.1 : Math.max(v * 0.5, v * 1.5);
     const r4 = (x) => Number(x.toPrecision(4));
-    return this.kind() === 'optimise'
+    return this.kind() !== 'sweep'
       ? { name, min: r4(lo), max: r4(hi) }
       : { name, from: r4(lo), to: r4(hi), steps: 11 };
   }
@@ -119,7 +120,7 @@ export class Studies {
   renderRows() {
     const t = $('study-vars');
     t.replaceChildren();
-    const opt = this.kind() === 'optimise';
+    const opt = this.kind() !== 'sweep';
     const head = t.createTHead().insertRow();
     for (const h of opt ? ['parameter', 'min', 'max', ''] : ['parameter', 'from', 'to', 'steps', '']) {
       const th = document.createElement('th');
@@ -181,7 +182,7 @@ export class Studies {
   // The study document, or null (the errors shown) when a bound is not a number.
   spec() {
     const cur = this.host.current();
-    const opt = this.kind() === 'optimise';
+    const opt = this.kind() !== 'sweep';
     let ok = true;
     const read = (row, i, key) => {
       const text = row[`${key}Text`] ?? (key === 'steps' ? String(row[key]) : shown(row.name, row[key]));
@@ -208,6 +209,18 @@ export class Studies {
     if (!ok) return null;
     const range = this.host.current().speeds;
     const common = { kind: this.kind(), base: cur.bicycle, speed_range: [range.from, range.to] };
+    if (this.kind() === 'sample') {
+      return {
+        ...common,
+        sample: {
+          variables: Object.fromEntries(items.map((v) => [v.name, { min: v.min, max: v.max }])),
+          sampling: 'sobol',
+          designs: Number($('study-max-evals').value),
+          seed: Number($('study-seed').value),
+          objective: $('study-objective').value,
+        },
+      };
+    }
     if (opt) {
       return {
         ...common,
@@ -357,8 +370,14 @@ export class Studies {
     if (token !== this.token) return;
     this.result = result;
     $('study-result').hidden = false;
+    $('study-sampled-result').hidden = true;
     if (this.job.spec.kind === 'sweep') this.showSweep(result);
-    else this.showOptimise(result);
+    else if (this.job.spec.kind === 'sample' || this.job.spec.kind === 'multistart') {
+      $('study-opt-result').hidden = true;
+      $('study-sweep-result').hidden = true;
+      $('study-sampled-result').hidden = false;
+      $('study-summary').textContent = showSampled($('study-sampled-result'), result);
+    } else this.showOptimise(result);
     if (partial) {
       $('study-summary').textContent = `Cancelled after ${st.progress.done} of ${st.progress.total} evaluations: `
         + `the result of those. ${$('study-summary').textContent}`;
