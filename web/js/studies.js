@@ -86,9 +86,13 @@ export class Studies {
   onKind() {
     const opt = this.kind() !== 'sweep';  // optimise, sample: variables with bounds
     for (const el of document.querySelectorAll('#study-form .opt-only')) el.hidden = !opt;
-    $('study-help').textContent = opt
+    let help = opt
       ? 'The optimiser changes the chosen parameters within their bounds, starting from the bicycle in the editor.'
       : 'The sweep evaluates the band over a grid of one or two parameters, starting from the bicycle in the editor.';
+    if (this.kind() === 'sample') {
+      help = 'A scrambled Sobol sample of designs (as many as "Max evaluations") over the chosen bounds, with the statistics of each objective.';
+    }
+    $('study-help').textContent = help;
     this.rows = [];
     const cur = this.host.current().params;
     if (opt) this.addRow('c', cur);
@@ -388,6 +392,7 @@ export class Studies {
 
   // The best design's 26 parameters (the result's best.parameters; the base where none).
   bestParams(r) {
+    if (Array.isArray(r.best)) return { ...this.job.base.params, ...(r.best[0]?.values || {}) };  // a sample
     const best = r.best || {};
     if (best.parameters) return { ...best.parameters };
     return { ...this.job.base.params, ...(best.variables || {}) };
