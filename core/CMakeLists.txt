@@ -37,3 +37,5 @@ bikestab_warnings(bikestab_core)
 # Multibody engine (core/multibody, docs/MULTIBODY.md).
 target_sources(bikestab_core PRIVATE multibody/whipple.cpp multibody/equilibrium.cpp multibody/linearise.cpp
   multibody/convert.cpp multibody/sevilla.cpp)
+# Steady turns (core/turns, docs/TURNS.md).
+target_sources(bikestab_core PRIVATE turns/turn.cpp)
