@@ -10,6 +10,7 @@
 
 #include "core/multibody/convert.h"
 #include "core/multibody/equilibrium.h"
+#include "core/turns/map.h"
 #include "core/turns/turn.h"
 #include "test_support.h"
 
@@ -17,6 +18,7 @@ namespace bikestab {
 namespace {
 
 using namespace turns;
+constexpr double kDeg = std::numbers::pi / 180;
 
 multibody::Whipple benchmark() { return multibody::model_from_benchmark(test::preset("benchmark")); }
 
@@ -51,5 +53,20 @@ TEST(Turns, Explore) {
   }
 }
 
+TEST(Turns, ExploreMap) {
+  const auto m = benchmark();
+  reset_evaluation_count();
+  MapRequest r;
+  const TurnMap map = turn_map(m, canonical_matrices(test::preset("benchmark")), r);
+  std::printf("parts %ld %ld %ld\n", map.evaluations_hopf, map.evaluations_fold, map.evaluations_hands_free);
+  std::printf("evals %ld hopf %zu fold %zu hf %zu\n", map.evaluations, map.hopf.size(), map.fold.size(), map.hands_free.size());
+  for (auto p : map.hopf) std::printf(" H %.6f %.6f\n", p.speed, p.lean / kDeg);
+  for (auto p : map.fold) std::printf(" F %.6f %.6f\n", p.speed, p.lean / kDeg);
+  if (map.bogdanov_takens) { const auto& b = *map.bogdanov_takens; std::printf("BT %.12f deg %.12f m/s T %.12f R %.12f steer %.12f ay %.12f\n", b.lean / kDeg, b.speed, b.steer_torque, b.radius, b.steer, b.lateral_acceleration);
+    for (auto e : b.free_rolling.values) std::printf("   %s %.9f %.9f\n", e.mode.c_str(), e.s.real(), e.s.imag()); }
+  if (map.largest_stable_lean) std::printf("max lean %.12f at %.12f\n", map.largest_stable_lean->value / kDeg, map.largest_stable_lean->speed);
+  if (map.largest_lateral_acceleration) std::printf("max ay %.12f at %.12f\n", map.largest_lateral_acceleration->value, map.largest_lateral_acceleration->speed);
+  for (auto p : map.hands_free) std::printf(" HF %.6f %.6f\n", p.speed, p.lean / kDeg);
+}
 }  // namespace
 }  // namespace bikestab
