@@ -38,4 +38,4 @@ bikestab_warnings(bikestab_core)
 target_sources(bikestab_core PRIVATE multibody/whipple.cpp multibody/equilibrium.cpp multibody/linearise.cpp
   multibody/convert.cpp multibody/sevilla.cpp)
 # Steady turns (core/turns, docs/TURNS.md).
-target_sources(bikestab_core PRIVATE turns/turn.cpp turns/map.cpp)
+target_sources(bikestab_core PRIVATE turns/turn.cpp turns/map.cpp turns/turn_input.cpp turns/turn_json.cpp)

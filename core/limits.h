@@ -30,3 +30,16 @@ inline constexpr std::size_t kMaxInputBytes = 256 * 1024;
 inline constexpr int kMaxJsonDepth = 32;
 
 }  // namespace bikestab::limits
+
+namespace bikestab::limits {
+// Steady turns (core/turns, docs/TURNS.md): speeds 0 < v <= kMaxTurnSpeed, leans
+// |phi| <= kMaxTurnLeanDeg, radii |R| >= kMinTurnRadius. A map's rectangle: speeds within
+// [kMinMapSpeed, kMaxMapSpeed] and leans up to kMaxMapLeanDeg (~2,000 turn evaluations for the
+// benchmark bicycle over the defaults; docs/BENCHMARKS.md).
+inline constexpr double kMaxTurnSpeed = 30.0;
+inline constexpr double kMaxTurnLeanDeg = 60.0;
+inline constexpr double kMinTurnRadius = 0.5;
+inline constexpr double kMinMapSpeed = 0.1;
+inline constexpr double kMaxMapSpeed = 20.0;
+inline constexpr double kMaxMapLeanDeg = 45.0;
+}  // namespace bikestab::limits

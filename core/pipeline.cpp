@@ -3,11 +3,16 @@
 #include <bit>
 #include <charconv>
 #include <stdexcept>
+#include <cmath>
+#include <numbers>
 
 #include "core/design_key.h"
 #include "core/json_writer.h"
 #include "core/multibody/convert.h"
 #include "core/multibody/linearise.h"
+#include "core/multibody/equilibrium.h"
+#include "core/multibody/sevilla.h"
+#include "core/turns/turn_json.h"
 
 namespace bikestab {
 
@@ -156,6 +161,96 @@ std::string band_json(const Design& d, Workspace& ws) {
   const ResultTags tags = tags_of(d);
   const BandResult r = analyse_band(d, ws);
   return result_text(r.band, r.sensitivities ? &*r.sensitivities : nullptr, &tags);
+}
+
+
+// ---- Steady turns ----
+
+namespace {
+
+constexpr std::string_view kTurnMapKind = "turn-map";
+
+multibody::Whipple whipple_of(const Design& d) {
+  if (const Params* p = d.bicycle.benchmark()) return multibody::model_from_benchmark(*p);
+  return multibody::model_from_sevilla(std::get<multibody::SevillaParams>(d.bicycle.params));
+}
+
+std::string number_text(double x) {
+  std::string s;
+  append_shortest(s, x);
+  return s;
+}
+
+nlohmann::json tagged(nlohmann::json j, std::string_view kind, const Design& d) {
+  const ResultTags tags = tags_of(d);
+  j["kind"] = kind;
+  j["model"] = "multibody";  // turns always use the nonlinear multibody equations
+  j["design_model"] = tags.model;
+  j["parametrisation"] = tags.parametrisation;
+  j["convention"] = "benchmark";
+  return j;
+}
+
+}  // namespace
+
+turns::Turn analyse_turn(const Design& d, const turns::TurnQuery& q, Workspace& ws, const turns::TurnFields& fields) {
+  const multibody::Whipple m = whipple_of(d);
+  const double lean_deg = q.lean * 180 / std::numbers::pi;
+  try {
+    switch (q.by) {
+      case turns::TurnBy::lean:
+        return turns::solve_turn(m, *q.speed, q.lean);
+      case turns::TurnBy::radius:
+        return turns::solve_turn_radius(m, *q.speed, q.radius);
+      case turns::TurnBy::hands_free: {
+        const double pitch = multibody::equilibrium_pitch(m);
+        if (q.speed) {
+          const turns::Turn t = turns::solve_turn(m, *q.speed, q.lean);
+          return turns::hands_free_at(m, q.lean, t.steer, *q.speed, pitch);
+        }
+        // Continued in lean from the capsize speed, where the hands-free family meets upright.
+        const Band band = stability_band(linearise(d, ws));
+        if (!band.capsize_speed)
+          throw turns::NoTurn("the bicycle has no capsize speed, where hands-free turns meet upright running");
+        const int steps = std::max(1, static_cast<int>(std::ceil(std::abs(lean_deg))));
+        double v = *band.capsize_speed, steer = 0, p = pitch;
+        turns::Turn t;
+        for (int k = 1; k <= steps; ++k) {
+          const double l = q.lean * k / steps;
+          if (k == 1) steer = turns::solve_turn(m, v, l).steer;
+          t = turns::hands_free_at(m, l, steer, v, p);
+          v = t.speed;
+          steer = t.steer * (k + 1) / k;
+          p = t.pitch;
+        }
+        return t;
+      }
+    }
+  } catch (const turns::NoTurn& e) {
+    if (q.by == turns::TurnBy::radius) throw ValidationError({{fields.radius, number_text(q.radius), e.what()}});
+    throw ValidationError({{fields.lean, number_text(lean_deg), e.what()}});
+  }
+  throw std::logic_error("unknown turn query");
+}
+
+std::string turn_json(const Design& d, const turns::TurnQuery& q, Workspace& ws, const turns::TurnFields& fields) {
+  return tagged(turns::to_json(analyse_turn(d, q, ws, fields)), "turn", d).dump();
+}
+
+turns::TurnMap analyse_turn_map(const Design& d, const turns::MapRequest& r, Workspace& ws) {
+  const multibody::Whipple m = whipple_of(d);
+  try {
+    return turns::turn_map(m, linearise(d, ws), r);
+  } catch (const turns::NoTurn& e) {
+    throw ValidationError({{"bicycle", "the design", std::string("no map of steady turns: ") + e.what()}});
+  }
+}
+
+std::string turn_map_json(const Design& d, const turns::MapRequest& r, Workspace& ws) {
+  auto compute = [&] { return tagged(turns::to_json(analyse_turn_map(d, r, ws)), "turn-map", d).dump(); };
+  if (!ws.store) return compute();
+  const std::array<double, 4> extra = {r.speed_min, r.speed_max, r.lean_max, r.step};
+  return through_store(ws, design_key(kTurnMapKind, d, extra), compute);
 }
 
 }  // namespace bikestab

@@ -45,6 +45,8 @@
 #include "core/results_json.h"
 #include "core/stability.h"
 #include "core/sweep.h"
+#include "core/turns/map.h"
+#include "core/turns/turn_input.h"
 
 namespace bikestab {
 
@@ -99,5 +101,19 @@ std::string band_json(const Design& d, Workspace& ws);
 
 // What every serialised result says it was computed with.
 ResultTags tags_of(const Design& d);
+
+
+// ---- Steady turns (core/turns, docs/TURNS.md) ----
+// Through the multibody model whatever the design's model (the closed form has no nonlinear
+// equations; a benchmark design is converted by core/multibody/convert.h); the map's lower edge,
+// the upright band, comes from linearise(d) and core's exact band. No turn for the inputs (no
+// equilibrium, no front contact): ValidationError on the query's field, named as in `fields`.
+// A turn is not cached (~0.1 ms); a map is (~0.3 s, ~2,000 turn evaluations): its key is the
+// design and the rectangle.
+turns::Turn analyse_turn(const Design& d, const turns::TurnQuery& q, Workspace& ws,
+                         const turns::TurnFields& fields = {});
+std::string turn_json(const Design& d, const turns::TurnQuery& q, Workspace& ws, const turns::TurnFields& fields = {});
+turns::TurnMap analyse_turn_map(const Design& d, const turns::MapRequest& r, Workspace& ws);
+std::string turn_map_json(const Design& d, const turns::MapRequest& r, Workspace& ws);
 
 }  // namespace bikestab

@@ -20,6 +20,7 @@ add_library(bikestab_api
   api.cpp
   studies_routes.cpp
   study_workers.cpp
+  turn_routes.cpp
   ${gen}/openapi_data.h
   ${gen}/openapi_studies_data.h
 )

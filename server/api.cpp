@@ -12,6 +12,7 @@
 #include "server/openapi_data.h"
 #include "server/problem.h"
 #include "server/studies_routes.h"
+#include "server/turn_routes.h"
 
 namespace bikestab::server {
 
@@ -162,6 +163,7 @@ std::span<const Route> api_routes() {
   static const std::vector<Route> all = [] {
     std::vector<Route> v(std::begin(kRoutes), std::end(kRoutes));
     for (const Route& r : study_routes()) v.push_back(r);
+    for (const Route& r : turn_routes()) v.push_back(r);
     return v;
   }();
   return all;
