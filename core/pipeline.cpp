@@ -195,7 +195,7 @@ nlohmann::json tagged(nlohmann::json j, std::string_view kind, const Design& d) 
 
 turns::Turn analyse_turn(const Design& d, const turns::TurnQuery& q, Workspace& ws, const turns::TurnFields& fields) {
   const multibody::Whipple m = whipple_of(d);
-  const double lean_deg = q.lean * 180 / std::numbers::pi;
+  const double lean_deg = q.lean_deg != 0 ? q.lean_deg : q.lean * 180 / std::numbers::pi;
   try {
     switch (q.by) {
       case turns::TurnBy::lean:

@@ -55,3 +55,5 @@ add_subdirectory(proxy)
 # The fuzz targets' corpora replayed (docs/FUZZING.md).
 add_subdirectory(fuzz)
 bikestab_add_test(turns_test SOURCES turns_test.cpp LIBS bikestab::core)
+bikestab_add_test(turns_server_test SOURCES turns_server_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
+add_dependencies(turns_server_test bikestab)  # runs the CLI

@@ -46,6 +46,7 @@ std::optional<TurnQuery> check_turn_query(const TurnInput& in, const TurnFields&
     if (!(std::abs(*in.lean_deg) <= limits::kMaxTurnLeanDeg))
       bad(f.lean, text(*in.lean_deg), "must be a lean of at most " + text(limits::kMaxTurnLeanDeg) + " degrees either way");
     q.lean = *in.lean_deg * kDeg;
+    q.lean_deg = *in.lean_deg;
   }
   if (in.radius) {
     if (!(std::abs(*in.radius) >= limits::kMinTurnRadius) || !std::isfinite(*in.radius))

@@ -19,6 +19,7 @@ struct TurnQuery {
   TurnBy by = TurnBy::lean;
   std::optional<double> speed;  // m/s; for hands-free turns only a starting guess
   double lean = 0;              // rad (lean and hands-free)
+  double lean_deg = 0;          // the same as given, degrees (for messages)
   double radius = 0;            // m, signed (positive turning right)
 };
 
