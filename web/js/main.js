@@ -8,6 +8,7 @@ import { EigenPlots } from './plots.js';
 import { drawSideView } from './sideview.js';
 import { sweepCsv, download, slug } from './export.js';
 import { Studies } from './studies.js';
+import { TurnsPanel } from './turns.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -28,6 +29,7 @@ const state = {
 
 let plots = null;
 let studies = null;
+let turns = null;  // the steady-turns panel (web/js/turns.js)
 let debounce = null;
 
 // ---- the bicycle ----
@@ -502,6 +504,8 @@ async function start() {
     compare: (label, params, about) => setCompare(label, currentBicycle(params, 'benchmark'), params, about),
     fieldError: (name, message) => setFieldError(name, message),
   });
+  turns = new TurnsPanel({ current: () => ({ bicycle: currentBicycle(), hasErrors: state.localErrors.size > 0 }) });
+  turns.init();
   api.health().then((h) => {
     $('server-status').textContent = `engine ${h.engine}`;
   }).catch((e) => showAppError(`The server does not answer: ${e.message}`));
@@ -525,5 +529,5 @@ async function start() {
 }
 
 // For the browser tests and for curious designers at the console.
-window.bikestab = { state, get plots() { return plots; }, analyse };
+window.bikestab = { state, get plots() { return plots; }, analyse, get turns() { return turns; } };
 start();
