@@ -5,6 +5,9 @@
 #include <limits>
 #include <string_view>
 
+#include <numbers>
+
+#include "core/limits.h"
 #include "core/roots.h"
 
 namespace bikestab::studies {
@@ -56,7 +59,7 @@ Evaluation evaluate_design(const Design& d, const SpeedRange& range, Workspace& 
 }
 
 // The pipeline's stages (core/pipeline.h) up to the band, then the margin from the same matrices.
-Evaluation evaluate_checked_design(const Design& d, const SpeedRange& range, Workspace& ws) {
+Evaluation evaluate_checked_design(const Design& d, const SpeedRange& range, Workspace& ws, bool with_turns) {
   Evaluation e;
   Canonical m;
   try {
@@ -71,6 +74,20 @@ Evaluation evaluate_checked_design(const Design& d, const SpeedRange& range, Wor
   e.weave_speed = band.weave_speed;
   e.capsize_speed = band.capsize_speed;
   if (stable_length(e.stable_intervals, range) == 0 || !e.weave_speed) e.margin = least_unstable_margin(m, range);
+  if (with_turns && e.weave_speed && e.capsize_speed) {
+    turns::MapRequest r;
+    r.speed_min = std::max(range.from, limits::kMinMapSpeed);
+    r.speed_max = std::min(range.to, limits::kMaxMapSpeed);
+    r.lean_max = kTurnsLeanDeg * std::numbers::pi / 180;
+    if (r.speed_max > r.speed_min) {
+      try {
+        const turns::TurnMap map = analyse_turn_map(d, r, ws);
+        if (map.largest_stable_lean) e.max_stable_lean = map.largest_stable_lean->value * 180 / std::numbers::pi;
+      } catch (const ValidationError&) {
+        // no map for this design: the objective is undefined (its merit is the plateau's)
+      }
+    }
+  }
   return e;
 }
 
@@ -84,11 +101,13 @@ nlohmann::json evaluation_to_json(const Evaluation& e) {
   json intervals = json::array();
   for (const auto& iv : e.stable_intervals) intervals.push_back({iv.lo, iv.hi ? json(*iv.hi) : json(nullptr)});
   auto opt = [](const std::optional<double>& x) { return x ? json(*x) : json(nullptr); };
-  return {{"realisable", true},
-          {"stable_intervals", intervals},
-          {"weave_speed", opt(e.weave_speed)},
-          {"capsize_speed", opt(e.capsize_speed)},
-          {"margin", opt(e.margin)}};
+  json j = {{"realisable", true},
+            {"stable_intervals", intervals},
+            {"weave_speed", opt(e.weave_speed)},
+            {"capsize_speed", opt(e.capsize_speed)},
+            {"margin", opt(e.margin)}};
+  if (e.max_stable_lean) j["max_stable_lean_deg"] = *e.max_stable_lean;
+  return j;
 }
 
 Score score(const Evaluation& e, const OptimiseSpec& spec, const SpeedRange& range) {
@@ -108,6 +127,10 @@ Score score(const Evaluation& e, const OptimiseSpec& spec, const SpeedRange& ran
     case Objective::weave_speed:
       s.objective = e.weave_speed;
       s.merit = e.weave_speed ? std::min(*e.weave_speed, limits::kMaxSpeed) : limits::kMaxSpeed + margin;
+      break;
+    case Objective::max_stable_lean:
+      s.objective = e.max_stable_lean;
+      s.merit = s.objective ? -*s.objective : margin;
       break;
     case Objective::capsize_speed:
       if (e.capsize_speed) {

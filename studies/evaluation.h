@@ -33,6 +33,7 @@ struct Evaluation {
   std::vector<StableInterval> stable_intervals;
   std::optional<double> weave_speed, capsize_speed;
   std::optional<double> margin;  // only where no speed of the range is self-stable, or no weave speed
+  std::optional<double> max_stable_lean;  // degrees; only with_turns (Objective::max_stable_lean)
 };
 
 // Length of the self-stable speeds inside the range (m/s).
@@ -47,7 +48,9 @@ double least_unstable_margin(const Canonical& m, const SpeedRange& range);
 // unrealisable too.
 Evaluation evaluate_design(const Design& d, const SpeedRange& range, Workspace& ws);
 // The same for a design already known to pass the rules (the runner checks first).
-Evaluation evaluate_checked_design(const Design& d, const SpeedRange& range, Workspace& ws);
+// with_turns: also the largest stable lean of the steady turns (the map of core/turns/map.h over
+// the range, clipped to the map's limits; ~0.3 s a design).
+Evaluation evaluate_checked_design(const Design& d, const SpeedRange& range, Workspace& ws, bool with_turns = false);
 
 nlohmann::json evaluation_to_json(const Evaluation& e);
 

@@ -150,7 +150,8 @@ Evaluation DesignEvaluator::operator()(const Params& p) {
     e.errors = std::move(errors);
     return e;
   }
-  Evaluation e = evaluate_checked_design(spec_.design(p), spec_.speed_range, ws_);
+  const bool with_turns = spec_.kind == Kind::optimise && spec_.optimise.objective == Objective::max_stable_lean;
+  Evaluation e = evaluate_checked_design(spec_.design(p), spec_.speed_range, ws_, with_turns);
   counts.hits = ws_.counts.hits;
   counts.misses = ws_.counts.misses;
   return e;
@@ -224,7 +225,7 @@ json result_to_json(const StudySpec& spec, const StudySummary& s) {
     out["algorithm"] = {{"name", o.algorithm}, {"description", algorithm_description(o.algorithm)}, {"seed", o.seed}};
     out["objective"] = {{"name", objective_name(o.objective)},
                         {"sense", maximised(o.objective) ? "maximise" : "minimise"},
-                        {"unit", "m/s"},
+                        {"unit", o.objective == Objective::max_stable_lean ? "deg" : "m/s"},
                         {"speed_range", {spec.speed_range.from, spec.speed_range.to}}};
     out["base"] = design_report(spec, *s.base, kResultSpeeds);
     out["best"] = s.best ? design_report(spec, *s.best, kResultSpeeds) : json(nullptr);

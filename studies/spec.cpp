@@ -130,9 +130,10 @@ SweepSpec sweep_of(const json& s, std::size_t max_points, Errors& errors) {
 }
 
 std::optional<Objective> objective_of(const json& v, Errors& errors) {
-  for (const Objective o : {Objective::stable_range, Objective::weave_speed, Objective::capsize_speed})
+  for (const Objective o :
+       {Objective::stable_range, Objective::weave_speed, Objective::capsize_speed, Objective::max_stable_lean})
     if (v == objective_name(o)) return o;
-  errors.add("optimise.objective", json_text(v), "must be \"stable_range\", \"weave_speed\" or \"capsize_speed\"");
+  errors.add("optimise.objective", json_text(v), "must be \"stable_range\", \"weave_speed\", \"capsize_speed\" or \"max_stable_lean\"");
   return std::nullopt;
 }
 
@@ -255,7 +256,7 @@ std::string kind_name(Kind k) {
 }
 
 // In the order of the enumerations.
-constexpr const char* kObjectiveNames[] = {"stable_range", "weave_speed", "capsize_speed"};
+constexpr const char* kObjectiveNames[] = {"stable_range", "weave_speed", "capsize_speed", "max_stable_lean"};
 constexpr const char* kQuantityNames[] = {"weave_speed", "capsize_speed", "stable_range"};
 
 std::string objective_name(Objective o) {

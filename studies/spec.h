@@ -41,7 +41,10 @@ inline constexpr int kDefaultMaxEvaluations = 1000;
 inline constexpr double kDefaultXtolRel = 1e-8;
 
 enum class Kind { sweep, optimise };
-enum class Objective { stable_range, weave_speed, capsize_speed };
+// max_stable_lean: the largest stable lean of the steady turns (degrees, core/turns/map.h), over
+// the study's speed range (clipped to the map's limits), leans up to kTurnsLeanDeg.
+enum class Objective { stable_range, weave_speed, capsize_speed, max_stable_lean };
+inline constexpr double kTurnsLeanDeg = 30;
 // A quantity that constraints bound: the two critical speeds and the stable range.
 enum class Quantity { weave_speed, capsize_speed, stable_range };
 

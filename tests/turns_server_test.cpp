@@ -12,6 +12,9 @@
 #include "core/presets.h"
 #include "server/api.h"
 #include "server/server.h"
+#include "store/result_cache.h"
+#include "studies/runner.h"
+#include "studies/spec.h"
 #include "tests/temp_dir.h"
 #include "tests/test_support.h"
 
@@ -53,6 +56,50 @@ TEST(TurnsCli, BadInputNamesTheFlag) {
   EXPECT_EQ(big.status, 3);
   EXPECT_NE(big.out.find("--lean-max"), std::string::npos) << big.out;
   EXPECT_NE(big.out.find("rectangle too large"), std::string::npos) << big.out;
+}
+
+// The study objective "max_stable_lean" (studies/evaluation.h): the base design's objective is
+// the map's largest stable lean (the value tested against the peer in turns_test), a short
+// optimisation over the trail never reports a best worse than the base, and the best design's
+// objective is its own map's largest stable lean, recomputed through the pipeline.
+TEST(TurnsStudy, MaxStableLeanObjective) {
+  test::TempDir dir;
+  store::ResultCache cache(dir.file("cache.db"));
+  const json doc = {{"kind", "optimise"},
+                    {"name", "benchmark: largest stable lean"},
+                    {"base", {{"preset", "benchmark"}}},
+                    {"speed_range", {0.5, 10}},
+                    {"optimise",
+                     {{"variables", {{"c", {{"min", 0.06}, {"max", 0.1}}}}},
+                      {"objective", "max_stable_lean"},
+                      {"algorithm", "LN_SBPLX"},
+                      {"max_evaluations", 6},
+                      {"seed", 1}}}};
+  const studies::StudySpec spec = studies::parse_study_spec(doc);
+  studies::StudyOptions o;
+  o.cache = &cache;
+  const studies::StudySummary s = studies::run_study(spec, o);
+  ASSERT_TRUE(s.base && s.best);
+  ASSERT_TRUE(s.base->score.objective);
+  turns::MapRequest r;
+  r.speed_min = 0.5;
+  r.speed_max = 10;
+  r.lean_max = studies::kTurnsLeanDeg * std::numbers::pi / 180;
+  Workspace ws;
+  const turns::TurnMap base_map = analyse_turn_map(benchmark_design(), r, ws);
+  ASSERT_TRUE(base_map.largest_stable_lean);
+  EXPECT_DOUBLE_EQ(*s.base->score.objective, base_map.largest_stable_lean->value * 180 / std::numbers::pi);
+  EXPECT_NEAR(*s.base->score.objective, 12.472453219068203, 1e-8);
+  ASSERT_TRUE(s.best->score.objective);
+  EXPECT_GE(*s.best->score.objective, *s.base->score.objective);
+  Design best = benchmark_design();
+  best.bicycle.params = s.best->params;
+  const turns::TurnMap best_map = analyse_turn_map(best, r, ws);
+  ASSERT_TRUE(best_map.largest_stable_lean);
+  EXPECT_DOUBLE_EQ(*s.best->score.objective, best_map.largest_stable_lean->value * 180 / std::numbers::pi);
+  const json result = studies::result_to_json(spec, s);
+  EXPECT_EQ(result["objective"]["name"], "max_stable_lean");
+  EXPECT_EQ(result["objective"]["unit"], "deg");
 }
 
 class TurnsServer : public ::testing::Test {
