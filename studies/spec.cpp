@@ -139,9 +139,10 @@ SweepSpec sweep_of(const json& s, std::size_t max_points, Errors& errors) {
 }
 
 std::optional<Objective> objective_of(const json& v, const std::string& field, Errors& errors) {
-  for (const Objective o : {Objective::stable_range, Objective::weave_speed, Objective::capsize_speed})
+  for (const Objective o :
+       {Objective::stable_range, Objective::weave_speed, Objective::capsize_speed, Objective::max_stable_lean})
     if (v == objective_name(o)) return o;
-  errors.add(field, json_text(v), "must be \"stable_range\", \"weave_speed\" or \"capsize_speed\"");
+  errors.add(field, json_text(v), "must be \"stable_range\", \"weave_speed\", \"capsize_speed\" or \"max_stable_lean\"");
   return std::nullopt;
 }
 
@@ -337,7 +338,7 @@ std::size_t StudySpec::items() const {
 }
 
 // In the order of the enumerations.
-constexpr const char* kObjectiveNames[] = {"stable_range", "weave_speed", "capsize_speed"};
+constexpr const char* kObjectiveNames[] = {"stable_range", "weave_speed", "capsize_speed", "max_stable_lean"};
 constexpr const char* kQuantityNames[] = {"weave_speed", "capsize_speed", "stable_range"};
 
 std::string objective_name(Objective o) {
