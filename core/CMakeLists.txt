@@ -37,3 +37,7 @@ bikestab_warnings(bikestab_core)
 # Multibody engine (core/multibody, docs/MULTIBODY.md).
 target_sources(bikestab_core PRIVATE multibody/whipple.cpp multibody/equilibrium.cpp multibody/linearise.cpp
   multibody/convert.cpp multibody/sevilla.cpp)
+# Nonlinear simulation (core/simulation, docs/SIMULATION.md): Boost.Odeint, header-only.
+find_package(Boost REQUIRED)
+target_sources(bikestab_core PRIVATE simulation/simulate.cpp)
+target_link_libraries(bikestab_core PUBLIC Boost::headers)

@@ -54,3 +54,5 @@ add_dependencies(edge_test bikestab)
 add_subdirectory(proxy)
 # The fuzz targets' corpora replayed (docs/FUZZING.md).
 add_subdirectory(fuzz)
+# Nonlinear simulation and the eigenvalue fit (core/simulation, docs/SIMULATION.md).
+bikestab_add_test(simulation_test SOURCES simulation_test.cpp LIBS bikestab::core)
