@@ -66,8 +66,18 @@ struct Model {
   const mb::Whipple& m;
   double pitch0;
   Eigen::Vector3d force_point;  // frame 3, from the rear wheel centre
-  double force_height;          // above the ground at the upright equilibrium
+  // The linear model's generalised forces of a unit lateral force at the point: the partial
+  // velocities at the upright equilibrium (benchmark convention [T_phi, T_delta]; T_phi is the
+  // height above the ground, T_delta comes from the yaw rate that a steer rate causes through
+  // the trail, x_P c cos(lam) / w for the benchmark).
+  Eigen::Vector2d force_linear = Eigen::Vector2d::Zero();
 };
+
+Eigen::Matrix3d lateral_partials(const mb::Motion<double>& mo, const Eigen::Vector3d& point) {
+  mb::Jacobian<double> Jp = mo.kin.Jv[mb::kRearWheel];
+  mb::add_cross_columns<double>(Jp, mo.kin.Jw[mb::kRearFrame], Eigen::Vector3d(mo.kin.R[mb::kRearFrame] * point));
+  return Jp * mo.partial;
+}
 
 Model make_model(const mb::Whipple& m, const Push& push) {
   const double pitch0 = mb::equilibrium_pitch(m);
@@ -76,8 +86,11 @@ Model make_model(const mb::Whipple& m, const Push& push) {
     const Eigen::Vector3d world(*push.point_x, 0.0, -*push.point_z);  // multibody axes, from the contact
     r3 = mb::rot_y(pitch0).transpose() * (world - Eigen::Vector3d(0, 0, m.rear_wheel.r));
   }
-  const double height = m.rear_wheel.r + (mb::rot_y(pitch0) * r3).z();
-  return {m, pitch0, r3, height};
+  Model md{m, pitch0, r3};
+  const mb::Motion<double> up = mb::motion(m, mb::State<double>{}, pitch0);
+  const Eigen::Vector3d q = lateral_partials(up, r3).transpose() * Eigen::Vector3d(0.0, -1.0, 0.0);
+  md.force_linear = Eigen::Vector2d(q(0), -q(1));
+  return md;
 }
 
 Evaluation evaluate(const Model& md, const Y& y, Setting setting, const Loads& loads, double& pitch_guess) {
@@ -102,10 +115,7 @@ Evaluation evaluate(const Model& md, const Y& y, Setting setting, const Loads& l
   // velocities of its point of the rear frame.
   e.bias(1) -= loads.steer_torque;
   if (loads.lateral_force != 0) {
-    mb::Jacobian<double> Jp = e.mo.kin.Jv[mb::kRearWheel];
-    mb::add_cross_columns<double>(Jp, e.mo.kin.Jw[mb::kRearFrame],
-                                  Eigen::Vector3d(e.mo.kin.R[mb::kRearFrame] * md.force_point));
-    const Eigen::Matrix3d Vp = Jp * e.mo.partial;
+    const Eigen::Matrix3d Vp = lateral_partials(e.mo, md.force_point);
     const Eigen::Vector3d f(0.0, -loads.lateral_force, 0.0);
     e.bias -= Vp.transpose() * f;
   }
@@ -300,7 +310,7 @@ Result simulate(const mb::Whipple& m, const Request& r, const Canonical* linear)
     for (std::size_t k = 0; k + 1 < seg.size(); ++k) {
       const double t0 = seg[k], t1 = seg[k + 1];
       const Loads l = loads_at(r.push, 0.5 * (t0 + t1));
-      lin.force = Eigen::Vector2d(md.force_height * l.lateral_force, -l.steer_torque);
+      lin.force = md.force_linear * l.lateral_force + Eigen::Vector2d(0.0, -l.steer_torque);
       lstep.initialize(z, t0, ldt);
       for (;;) {
         lstep.do_step(std::cref(lin));
@@ -320,6 +330,12 @@ Result simulate(const mb::Whipple& m, const Request& r, const Canonical* linear)
     }
   }
   return out;
+}
+
+std::array<double, 2> lateral_force_coefficients(const mb::Whipple& m, const Push& push) {
+  mb::check_model(m);
+  const Model md = make_model(m, push);
+  return {md.force_linear(0), md.force_linear(1)};
 }
 
 MultibodyAccelerations multibody_accelerations(const mb::Whipple& m, double lean, double steer, double lean_rate,

@@ -21,6 +21,7 @@
 // (lean = phi, steer = -delta, yaw = -psi, y = -y_benchmark).
 #pragma once
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -98,6 +99,10 @@ struct Result {
 // Throws std::domain_error when the initial state admits no front contact.
 // `linear` (benchmark-convention matrices of the same design) gives the linear response.
 Result simulate(const multibody::Whipple& m, const Request& r, const Canonical* linear = nullptr);
+
+// The linear model's generalised forces [T_phi, T_delta] of a unit lateral force at the push's
+// point (the partial velocities at the upright equilibrium).
+std::array<double, 2> lateral_force_coefficients(const multibody::Whipple& m, const Push& push);
 
 // The accelerations at one state (benchmark convention).
 struct Accelerations {
