@@ -6,6 +6,7 @@ add_executable(bikestab
   serve_command.cpp
   convert_command.cpp
   study_commands.cpp
+  simulate_command.cpp
 )
 target_link_libraries(bikestab PRIVATE bikestab::core bikestab::server CLI11::CLI11)
 target_compile_definitions(bikestab PRIVATE BIKESTAB_VERSION="${PROJECT_VERSION}")

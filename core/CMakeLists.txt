@@ -39,5 +39,5 @@ target_sources(bikestab_core PRIVATE multibody/whipple.cpp multibody/equilibrium
   multibody/convert.cpp multibody/sevilla.cpp)
 # Nonlinear simulation (core/simulation, docs/SIMULATION.md): Boost.Odeint, header-only.
 find_package(Boost REQUIRED)
-target_sources(bikestab_core PRIVATE simulation/simulate.cpp simulation/fit.cpp)
+target_sources(bikestab_core PRIVATE simulation/simulate.cpp simulation/fit.cpp simulation_input.cpp simulation_results.cpp)
 target_link_libraries(bikestab_core PUBLIC Boost::headers)

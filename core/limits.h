@@ -29,4 +29,16 @@ inline constexpr std::size_t kMaxInputBytes = 256 * 1024;
 // Nesting of JSON input.
 inline constexpr int kMaxJsonDepth = 32;
 
+// A nonlinear simulation (docs/SIMULATION.md): one request should hold a worker for about a second
+// at most. One right-hand side costs ~3 us; the integrator stops at kMaxSimulationEvaluations
+// (~1 s) and says so, whatever the duration, speed and tolerance.
+inline constexpr double kMaxSimulationDuration = 30.0;   // s
+inline constexpr double kMinSampleInterval = 1e-3;       // s
+inline constexpr std::size_t kMaxSimulationSamples = 10'001;
+inline constexpr double kMinSimulationTolerance = 1e-12;
+inline constexpr double kMaxSimulationTolerance = 1e-4;
+inline constexpr long kMaxSimulationEvaluations = 300'000;
+// Rows of a time series for the eigenvalue fit.
+inline constexpr std::size_t kMaxFitSamples = 20'000;
+
 }  // namespace bikestab::limits

@@ -43,6 +43,7 @@
 #include "core/design.h"
 #include "core/result_store.h"
 #include "core/results_json.h"
+#include "core/simulation_input.h"
 #include "core/stability.h"
 #include "core/sweep.h"
 
@@ -96,6 +97,19 @@ std::string matrices_json(const Design& d, Workspace& ws);
 std::string eigenvalues_json(const Design& d, double speed, Workspace& ws);
 std::string sweep_json(const Design& d, std::span<const double> speeds, Workspace& ws);
 std::string band_json(const Design& d, Workspace& ws);
+
+// The nonlinear results (core/simulation_results.cpp, docs/SIMULATION.md): always the multibody
+// model's nonlinear equations, whatever d.model; d.model gives the linear comparison. Not
+// cached (a run is its own request). A state without front contact is a ValidationError on
+// "initial".
+simulation::Result analyse_simulation(const Design& d, const simulation::Request& r, Workspace& ws);
+std::string simulation_json(const Design& d, const simulation::Request& r, Workspace& ws);
+simulation::Accelerations analyse_accelerations(const Design& d, const AccelerationsRequest& a);
+std::string accelerations_json(const Design& d, const AccelerationsRequest& a);
+// The eigenvalue fit of a time series; with a design, the model's eigenvalues at the series'
+// mean speed beside it.
+simulation::FitResult analyse_fit(const TimeSeries& ts, int order);
+std::string fit_json(const TimeSeries& ts, int order, const Design* d, Workspace& ws);
 
 // What every serialised result says it was computed with.
 ResultTags tags_of(const Design& d);

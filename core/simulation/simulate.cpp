@@ -235,6 +235,11 @@ Result simulate(const mb::Whipple& m, const Request& r, const Canonical* linear)
     sys.loads = loads_at(r.push, 0.5 * (t0 + t1));
     stepper.initialize(y, t0, dt);
     while (!stop) {
+      if (r.max_evaluations > 0 && sys.evaluations >= r.max_evaluations) {
+        out.stopped = true;
+        stop = true;
+        break;
+      }
       try {
         stepper.do_step(std::ref(sys));
       } catch (const std::domain_error&) {

@@ -68,6 +68,7 @@ struct Request {
   double tolerance = 1e-10;  // relative and absolute error per step
   double roll_limit = 1.2;   // rad: |roll| beyond it is a fall
   bool linear = true;        // also the linear model's response
+  long max_evaluations = 0;  // stop after this many right-hand sides (0: no limit)
 };
 
 struct Sample {
@@ -92,6 +93,7 @@ struct Result {
   bool fell = false;
   std::optional<double> fall_time;  // the first time |roll| reaches the limit or contact is lost
   std::string fall_reason;          // "roll limit" | "front wheel contact lost"
+  bool stopped = false;             // the evaluation budget ran out before the duration
   long rhs_evaluations = 0;
   long steps = 0;
 };
