@@ -14,14 +14,18 @@ endfunction()
 bikestab_embed_text(openapi.json openapi_data.h kOpenApiJson)
 # The studies' OpenAPI paths (docs/STUDIES.md).
 bikestab_embed_text(studies_openapi.json openapi_studies_data.h kStudiesOpenApiJson)
+# The simulation routes' OpenAPI paths (docs/SIMULATION.md).
+bikestab_embed_text(simulation_openapi.json openapi_simulation_data.h kSimulationOpenApiJson)
 
 add_library(bikestab_api
   problem.cpp
   api.cpp
   studies_routes.cpp
   study_workers.cpp
+  simulation_routes.cpp
   ${gen}/openapi_data.h
   ${gen}/openapi_studies_data.h
+  ${gen}/openapi_simulation_data.h
 )
 add_library(bikestab::api ALIAS bikestab_api)
 target_include_directories(bikestab_api PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

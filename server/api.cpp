@@ -11,6 +11,7 @@
 #include "core/presets.h"
 #include "server/openapi_data.h"
 #include "server/problem.h"
+#include "server/simulation_routes.h"
 #include "server/studies_routes.h"
 
 namespace bikestab::server {
@@ -162,13 +163,14 @@ std::span<const Route> api_routes() {
   static const std::vector<Route> all = [] {
     std::vector<Route> v(std::begin(kRoutes), std::end(kRoutes));
     for (const Route& r : study_routes()) v.push_back(r);
+    for (const Route& r : simulation_routes()) v.push_back(r);
     return v;
   }();
   return all;
 }
 
 std::string_view openapi_document() {
-  static const std::string doc = with_study_openapi(kOpenApiJson);
+  static const std::string doc = with_simulation_openapi(with_study_openapi(kOpenApiJson));
   return doc;
 }
 

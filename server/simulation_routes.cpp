@@ -1,0 +1,96 @@
+#include "server/simulation_routes.h"
+
+#include <nlohmann/json.hpp>
+
+#include "core/input.h"
+#include "core/pipeline.h"
+#include "server/openapi_simulation_data.h"
+
+namespace bikestab::server {
+
+namespace {
+
+using nlohmann::json;
+
+json body_object(std::string_view body, std::initializer_list<std::string_view> required,
+                 std::initializer_list<std::string_view> optional, FieldErrors& errors) {
+  json j = parse_json_text(body, limits::kMaxJsonDepth);
+  if (!j.is_object()) throw ValidationError({{"body", json_text(j), "must be a JSON object"}});
+  read_object(j, "", required, optional, errors);
+  return j;
+}
+
+// "bicycle" and "model" of a body (both optional when `required` is false).
+std::optional<Design> read_design(const json& body, FieldErrors& errors) {
+  std::optional<Bicycle> bicycle;
+  std::optional<Model> model;
+  if (body.contains("bicycle")) bicycle = read_bicycle(body["bicycle"], "bicycle", errors);
+  if (body.contains("model")) model = read_model(body["model"], "model", errors);
+  if (!bicycle) return std::nullopt;
+  return make_design(std::move(*bicycle), model);
+}
+
+ApiReply ok(std::string body) {
+  return {200, std::move(body), "application/json", {}};
+}
+
+ApiReply post_simulate(const ApiRequest& rq, ApiContext& ctx) {
+  FieldErrors errors;
+  const json body = body_object(rq.body, {"bicycle", "speed"},
+                                {"model", "setting", "initial", "push", "duration", "interval", "tolerance",
+                                 "roll_limit", "linear"},
+                                errors);
+  const auto design = read_design(body, errors);
+  const auto request = read_simulation(body, "", errors);
+  errors.throw_if_any();
+  Workspace ws{&ctx.cache, &ctx.structures, {}};
+  return ok(simulation_json(*design, *request, ws));
+}
+
+ApiReply post_accelerations(const ApiRequest& rq, ApiContext&) {
+  FieldErrors errors;
+  const json body = body_object(rq.body, {"bicycle", "speed"}, {"setting", "initial", "steer_torque"}, errors);
+  const auto design = read_design(body, errors);
+  const auto request = read_accelerations(body, "", errors);
+  errors.throw_if_any();
+  return ok(accelerations_json(*design, *request));
+}
+
+ApiReply post_fit(const ApiRequest& rq, ApiContext& ctx) {
+  FieldErrors errors;
+  const json body = body_object(rq.body, {"csv"}, {"order", "bicycle", "model"}, errors);
+  std::optional<TimeSeries> ts;
+  if (body.contains("csv"))
+    if (auto text = read_string(body["csv"], "csv", limits::kMaxInputBytes, errors))
+      ts = read_time_series_csv(*text, "csv", errors);
+  int order = 4;
+  if (body.contains("order"))
+    if (auto k = read_integer(body["order"], "order", 1, 8, errors)) order = static_cast<int>(*k);
+  const auto design = read_design(body, errors);
+  errors.throw_if_any();
+  Workspace ws{&ctx.cache, &ctx.structures, {}};
+  return ok(fit_json(*ts, order, design ? &*design : nullptr, ws));
+}
+
+constexpr Route kSimulationRoutes[] = {
+    {"POST", "/api/v1/simulate", post_simulate},
+    {"POST", "/api/v1/accelerations", post_accelerations},
+    {"POST", "/api/v1/fit-eigenvalues", post_fit},
+};
+
+}  // namespace
+
+std::span<const Route> simulation_routes() {
+  return kSimulationRoutes;
+}
+
+std::string with_simulation_openapi(std::string_view base) {
+  json doc = json::parse(base);
+  const json add = json::parse(kSimulationOpenApiJson);
+  for (const auto& [path, ops] : add.at("paths").items()) doc["paths"][path] = ops;
+  for (const auto& [name, schema] : add.at("components").at("schemas").items())
+    doc["components"]["schemas"][name] = schema;
+  return doc.dump(2);
+}
+
+}  // namespace bikestab::server
