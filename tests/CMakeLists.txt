@@ -56,3 +56,5 @@ add_subdirectory(proxy)
 add_subdirectory(fuzz)
 # Nonlinear simulation and the eigenvalue fit (core/simulation, docs/SIMULATION.md).
 bikestab_add_test(simulation_test SOURCES simulation_test.cpp LIBS bikestab::core)
+bikestab_add_test(simulation_api_test SOURCES simulation_api_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
+add_dependencies(simulation_api_test bikestab)  # runs the CLI and `bikestab serve`
