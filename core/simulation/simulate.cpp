@@ -7,6 +7,7 @@
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
 #include <functional>
+#include <memory>
 #include <stdexcept>
 
 #include "core/multibody/dynamics.h"
@@ -335,6 +336,13 @@ Result simulate(const mb::Whipple& m, const Request& r, const Canonical* linear)
     }
   }
   return out;
+}
+
+std::function<void(const StateVector&, StateVector&)> right_hand_side(const mb::Whipple& m, Setting s) {
+  mb::check_model(m);
+  auto md = std::make_shared<Model>(make_model(m, Push{}));
+  auto sys = std::make_shared<Nonlinear>(Nonlinear{md.get(), s, Loads{}, md->pitch0});
+  return [md, sys](const StateVector& y, StateVector& dy) { (*sys)(y, dy, 0.0); };
 }
 
 std::array<double, 2> lateral_force_coefficients(const mb::Whipple& m, const Push& push) {

@@ -22,6 +22,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -119,6 +120,11 @@ struct Accelerations {
   double energy = 0;
 };
 Accelerations accelerations(const multibody::Whipple& m, const Initial& x, Setting s, double steer_torque = 0);
+
+// The integrator's right-hand side itself (benchmarks): y = [lean, steer, lean', steer', rear
+// spin, yaw, x, y] in the multibody convention, no load. The closure owns what it needs.
+using StateVector = std::array<double, 8>;
+std::function<void(const StateVector&, StateVector&)> right_hand_side(const multibody::Whipple& m, Setting s);
 
 // Multibody-convention core (tests): independent accelerations [lean'', steer'', spin'] at
 // lean, steer, their rates and the rear spin rate, free rolling, no load.
