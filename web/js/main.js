@@ -8,6 +8,7 @@ import { EigenPlots } from './plots.js';
 import { drawSideView } from './sideview.js';
 import { sweepCsv, download, slug } from './export.js';
 import { Studies } from './studies.js';
+import { Simulation } from './simulation.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -502,6 +503,7 @@ async function start() {
     compare: (label, params, about) => setCompare(label, currentBicycle(params, 'benchmark'), params, about),
     fieldError: (name, message) => setFieldError(name, message),
   });
+  new Simulation({ current: () => ({ bicycle: currentBicycle() }) }).init();
   api.health().then((h) => {
     $('server-status').textContent = `engine ${h.engine}`;
   }).catch((e) => showAppError(`The server does not answer: ${e.message}`));
