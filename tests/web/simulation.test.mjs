@@ -36,6 +36,10 @@ run('simulation', async (t) => {
   t.check('play advances the scrubber, pause stops it', a === (await page.locator('#sim-scrub').inputValue()) && Number(a) > 10, a);
   await page.locator('#sim-scrub').fill('200');
   t.check('the scrubber moves the time', (await t.text('#sim-time')) === 't = 4.00 s', await t.text('#sim-time'));
+  await page.locator('#fit-sim').click();
+  await page.waitForFunction(() => ['done', 'error'].includes(document.getElementById('sim-panel').dataset.fit));
+  const fit = await t.text('#fit-status');
+  t.check('fitting the run gives the weave', fit.startsWith('weave') && fit.includes('4.6'), `${fit} ${await t.text('#fit-error')}`);
   await t.shot('simulation', page.locator('#sim-panel'));
   await page.locator('#sim-duration').fill('100');
   await page.locator('#sim-run').click();

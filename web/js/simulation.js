@@ -48,6 +48,83 @@ export class Simulation {
     $('sim-play').addEventListener('click', () => this.play());
     $('sim-pause').addEventListener('click', () => this.pause());
     $('sim-scrub').addEventListener('input', () => { this.frame = Number($('sim-scrub').value); this.drawFrame(); });
+    $('fit-sim').addEventListener('click', () => this.fitRun());
+    $('fit-upload').addEventListener('click', () => $('fit-file').click());
+    $('fit-file').addEventListener('change', async () => {
+      const f = $('fit-file').files[0];
+      if (f) await this.fit(await f.text());
+      $('fit-file').value = '';
+    });
+  }
+
+  // The last run as CSV: time, roll rate, steer angle and speed (as Kooijman et al. measured).
+  fitRun() {
+    if (!this.result) { $('fit-error').textContent = 'simulate first'; return Promise.resolve(); }
+    const s = this.result.samples;
+    const rows = ['time,roll_rate,steer,speed'];
+    s.t.forEach((t, i) => rows.push(`${t},${s.roll_rate[i]},${s.steer[i]},${s.speed[i]}`));
+    return this.fit(rows.join('\n') + '\n');
+  }
+
+  async fit(csv) {
+    $('fit-error').textContent = '';
+    const bicycle = this.host.current().bicycle;
+    try {
+      const f = (await request('POST', '/api/v1/fit-eigenvalues', { csv, bicycle }, { label: 'fitting' })).data;
+      const sweep = (await request('POST', '/api/v1/sweep', { bicycle, speeds: { from: 0, to: 10, step: 0.1 } })).data;
+      this.drawFit(f, sweep);
+      const w = f.weave;
+      $('fit-status').textContent = w
+        ? `weave re ${w.re.toFixed(4)} (± ${w.re_ci95.toFixed(4)}), im ±${w.im.toFixed(4)} (± ${w.im_ci95.toFixed(4)}) 1/s at ${f.speed ? f.speed.mean.toFixed(3) + ' m/s' : 'unknown speed'}`
+        : 'no oscillatory eigenvalue in the fit';
+      $('sim-panel').dataset.fit = 'done';
+    } catch (e) {
+      const fields = e instanceof ApiError ? e.errors.map((x) => `${x.field}: ${x.message}`).join('; ') : '';
+      $('fit-error').textContent = fields || e.message;
+      $('sim-panel').dataset.fit = 'error';
+    }
+  }
+
+  // Re and |Im| of the model's eigenvalues against speed, the fitted ones as points with error bars.
+  drawFit(f, sweep) {
+    const c = $('fit-plot'), ctx = c.getContext('2d');
+    ctx.clearRect(0, 0, c.width, c.height);
+    const v = sweep.speeds;
+    const lo = -10, hi = 10;
+    const X = (x) => 40 + (c.width - 50) * (x / v[v.length - 1]);
+    const Y = (y) => c.height - 20 - (c.height - 30) * ((Math.max(lo, Math.min(hi, y)) - lo) / (hi - lo));
+    ctx.strokeStyle = '#999'; ctx.beginPath(); ctx.moveTo(40, Y(0)); ctx.lineTo(c.width - 10, Y(0)); ctx.stroke();
+    ctx.fillStyle = '#333'; ctx.font = '11px sans-serif';
+    ctx.fillText('eigenvalues [1/s] vs speed: re (solid), im (dotted); fit ● with 95 % bars', 44, 12);
+    ctx.fillText(String(hi), 2, 14); ctx.fillText(String(lo), 2, c.height - 22);
+    const colors = { weave: '#1f5fbf', capsize: '#2a9d3a', castor: '#d98e04' };
+    for (const m of sweep.modes) {
+      const color = colors[m.mode] || '#888';
+      for (const [key, dash] of [['re', []], ['im', [2, 3]]]) {
+        ctx.strokeStyle = color; ctx.setLineDash(dash); ctx.beginPath();
+        let on = false;
+        v.forEach((s, i) => {
+          const y = m[key][i];
+          if (y === null || !Number.isFinite(y)) { on = false; return; }
+          const px = X(s), py = Y(key === 'im' ? Math.abs(y) : y);
+          on ? ctx.lineTo(px, py) : ctx.moveTo(px, py);
+          on = true;
+        });
+        ctx.stroke();
+      }
+    }
+    ctx.setLineDash([]);
+    if (!f.speed) return;
+    const x = X(f.speed.mean);
+    ctx.strokeStyle = '#c00'; ctx.fillStyle = '#c00';
+    for (const e of f.eigenvalues) {
+      for (const [y, h] of [[e.re, e.re_ci95], ...(e.oscillatory ? [[e.im, e.im_ci95]] : [])]) {
+        ctx.beginPath(); ctx.arc(x, Y(y), 3, 0, 2 * Math.PI); ctx.fill();
+        ctx.beginPath(); ctx.moveTo(x, Y(y - h)); ctx.lineTo(x, Y(y + h));
+        ctx.moveTo(x - 4, Y(y - h)); ctx.lineTo(x + 4, Y(y - h)); ctx.moveTo(x - 4, Y(y + h)); ctx.lineTo(x + 4, Y(y + h));
+        ctx.stroke();
+      }
+    }
   }
 
   body() {
