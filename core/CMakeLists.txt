@@ -40,3 +40,7 @@ target_sources(bikestab_core PRIVATE multibody/whipple.cpp multibody/equilibrium
   multibody/convert.cpp multibody/sevilla.cpp)
 # Steady turns (core/turns, docs/TURNS.md).
 target_sources(bikestab_core PRIVATE turns/turn.cpp turns/map.cpp turns/turn_input.cpp turns/turn_json.cpp)
+# Nonlinear simulation (core/simulation, docs/SIMULATION.md): Boost.Odeint, header-only.
+find_package(Boost REQUIRED)
+target_sources(bikestab_core PRIVATE simulation/simulate.cpp simulation/fit.cpp simulation_input.cpp simulation_results.cpp)
+target_link_libraries(bikestab_core PUBLIC Boost::headers)

@@ -14,6 +14,8 @@ endfunction()
 bikestab_embed_text(openapi.json openapi_data.h kOpenApiJson)
 # The studies' OpenAPI paths (docs/STUDIES.md).
 bikestab_embed_text(studies_openapi.json openapi_studies_data.h kStudiesOpenApiJson)
+# The simulation routes' OpenAPI paths (docs/SIMULATION.md).
+bikestab_embed_text(simulation_openapi.json openapi_simulation_data.h kSimulationOpenApiJson)
 
 add_library(bikestab_api
   problem.cpp
@@ -21,8 +23,10 @@ add_library(bikestab_api
   studies_routes.cpp
   study_workers.cpp
   turn_routes.cpp
+  simulation_routes.cpp
   ${gen}/openapi_data.h
   ${gen}/openapi_studies_data.h
+  ${gen}/openapi_simulation_data.h
 )
 add_library(bikestab::api ALIAS bikestab_api)
 target_include_directories(bikestab_api PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -60,3 +60,7 @@ add_subdirectory(fuzz)
 bikestab_add_test(turns_test SOURCES turns_test.cpp LIBS bikestab::core)
 bikestab_add_test(turns_server_test SOURCES turns_server_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
 add_dependencies(turns_server_test bikestab)  # runs the CLI
+# Nonlinear simulation and the eigenvalue fit (core/simulation, docs/SIMULATION.md).
+bikestab_add_test(simulation_test SOURCES simulation_test.cpp LIBS bikestab::core)
+bikestab_add_test(simulation_api_test SOURCES simulation_api_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
+add_dependencies(simulation_api_test bikestab)  # runs the CLI and `bikestab serve`

@@ -9,6 +9,7 @@ import { drawSideView } from './sideview.js';
 import { sweepCsv, download, slug } from './export.js';
 import { Studies } from './studies.js';
 import { TurnsPanel } from './turns.js';
+import { Simulation } from './simulation.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -506,6 +507,7 @@ async function start() {
   });
   turns = new TurnsPanel({ current: () => ({ bicycle: currentBicycle(), hasErrors: state.localErrors.size > 0 }) });
   turns.init();
+  new Simulation({ current: () => ({ bicycle: currentBicycle() }) }).init();
   api.health().then((h) => {
     $('server-status').textContent = `engine ${h.engine}`;
   }).catch((e) => showAppError(`The server does not answer: ${e.message}`));
