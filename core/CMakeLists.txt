@@ -28,6 +28,7 @@ add_library(bikestab_core
   conversion.cpp
   error_report.cpp
   files/bp_text.cpp
+  files/bp_bicycle.cpp
   ${gen}/engine_version_data.h
 )
 add_library(bikestab::core ALIAS bikestab_core)

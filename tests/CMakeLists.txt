@@ -54,3 +54,6 @@ add_dependencies(edge_test bikestab)
 add_subdirectory(proxy)
 # The fuzz targets' corpora replayed (docs/FUZZING.md).
 add_subdirectory(fuzz)
+bikestab_add_test(bicycleparameters_test SOURCES bicycleparameters_test.cpp LIBS bikestab::core)
+target_compile_definitions(bicycleparameters_test PRIVATE BIKESTAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  BIKESTAB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
