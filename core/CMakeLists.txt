@@ -29,6 +29,7 @@ add_library(bikestab_core
   error_report.cpp
   files/bp_text.cpp
   files/bp_bicycle.cpp
+  band_uncertainty.cpp
   ${gen}/engine_version_data.h
 )
 add_library(bikestab::core ALIAS bikestab_core)

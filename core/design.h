@@ -12,6 +12,7 @@
 #include <variant>
 
 #include "core/multibody/sevilla.h"
+#include "core/param_uncertainty.h"
 #include "core/parameters.h"
 
 namespace bikestab {
@@ -24,6 +25,11 @@ using BicycleParams = std::variant<Params, multibody::SevillaParams>;
 struct Bicycle {
   std::string name;  // preset name or file name; may be empty
   BicycleParams params;
+  // The standard deviations of the benchmark parameters (docs/BICYCLEPARAMETERS.md): from a
+  // BicycleParameters file's +/-, a bicycle's "std_dev", or a preset's. `uncertainty_given`: the
+  // input itself carried them (not only the preset), so the band answer shows how sure it is.
+  std::optional<ParamUncertainty> uncertainty;
+  bool uncertainty_given = false;
 
   Parametrisation parametrisation() const {
     return std::holds_alternative<Params>(params) ? Parametrisation::benchmark : Parametrisation::sevilla;

@@ -4,6 +4,8 @@
 #include <cctype>
 #include <cmath>
 
+#include "core/band_uncertainty.h"
+#include "core/files/bp_bicycle.h"
 #include "core/presets.h"
 #include "core/sweep.h"
 
@@ -233,7 +235,31 @@ bool any_parameter_name(const json& j) {
 }
 
 const char* kBicycleShapes =
-    "must hold \"preset\" (with optional \"overrides\") or \"parameters\" (with optional \"parametrisation\")";
+    "must hold \"preset\" (with optional \"overrides\"), \"parameters\" (with optional \"parametrisation\") or "
+    "\"bicycleparameters\" (a BicycleParameters file: {\"benchmark_txt\": text} or {\"measured_txt\": text})";
+
+// {"benchmark_txt": text} or {"measured_txt": text}, with an optional "file" naming it in errors
+// (core/files/bp_bicycle.h): the realised parameters and their uncertainty into `b`.
+void read_bicycleparameters(const json& f, const std::string& path, Bicycle& b, FieldErrors& errors) {
+  if (!read_object(f, path, {}, {"benchmark_txt", "measured_txt", "file"}, errors)) return;
+  const bool bench = f.contains("benchmark_txt"), meas = f.contains("measured_txt");
+  if (bench == meas) {
+    errors.add(path, json_text(f), "must hold one of \"benchmark_txt\" and \"measured_txt\" (the file's text)");
+    return;
+  }
+  const std::string key = bench ? "benchmark_txt" : "measured_txt";
+  const auto text = read_string(f[key], field_path(path, key), limits::kMaxInputBytes, errors);
+  std::optional<std::string> label = field_path(path, key);
+  if (f.contains("file")) label = read_string(f["file"], field_path(path, "file"), limits::kMaxNameLength, errors);
+  if (!text || !label) return;
+  auto u = errors.attempt([&] {
+    return bench ? files::read_benchmark_txt(*text, *label) : files::read_measured_txt(*text, *label);
+  });
+  if (!u) return;
+  b.params = u->realised;
+  b.uncertainty = ParamUncertainty{u->std, u->covariance};
+  for (std::size_t i = 0; i < Params::kCount; ++i) b.uncertainty_given = b.uncertainty_given || u->std[i] > 0;
+}
 
 }  // namespace
 
@@ -349,7 +375,9 @@ std::optional<Bicycle> read_preset_name(const std::string& name, const std::stri
     errors.add(path, json_text(name), "unknown preset; GET /api/v1/bicycles or `bikestab presets` lists them");
     return std::nullopt;
   }
-  return p->bicycle;
+  Bicycle b = p->bicycle;
+  b.uncertainty_given = false;  // the preset's standard deviations are shown on request only
+  return b;
 }
 
 std::optional<Bicycle> read_bicycle(const json& j, const std::string& path, FieldErrors& errors) {
@@ -362,7 +390,7 @@ std::optional<Bicycle> read_bicycle(const json& j, const std::string& path, Fiel
   Bicycle b;
   std::string where;  // the object that holds the numbers, for the physical rules
   if (j.contains("preset")) {
-    read_object(j, path, {"preset"}, {"overrides"}, errors);
+    read_object(j, path, {"preset"}, {"overrides", "std_dev"}, errors);
     const json& name = j["preset"];
     if (!name.is_string()) {
       errors.add(field_path(path, "preset"), json_text(name), "must be a preset name (a string)");
@@ -371,6 +399,7 @@ std::optional<Bicycle> read_bicycle(const json& j, const std::string& path, Fiel
     auto preset = read_preset_name(name.get<std::string>(), field_path(path, "preset"), errors);
     if (!preset) return std::nullopt;
     b = std::move(*preset);
+    b.uncertainty_given = false;  // the preset's own standard deviations are shown on request only
     where = field_path(path, "overrides");
     if (j.contains("overrides"))
       std::visit([&](auto& p) { read_overrides(j["overrides"], where, p, errors); }, b.params);
@@ -389,6 +418,11 @@ std::optional<Bicycle> read_bicycle(const json& j, const std::string& path, Fiel
     }
     where = field_path(path, "parameters");
     std::visit([&](auto& p) { read_all(j["parameters"], where, p, errors); }, b.params);
+  } else if (j.contains("bicycleparameters")) {
+    read_object(j, path, {"bicycleparameters"}, {"name", "std_dev"}, errors);
+    if (j.contains("name") && j["name"].is_string()) b.name = j["name"].get<std::string>();
+    where = field_path(path, "bicycleparameters");
+    read_bicycleparameters(j["bicycleparameters"], where, b, errors);
   } else if (any_parameter_name(j)) {
     // The flat object of the 26 benchmark numbers (the shape BicycleParameters prints).
     where = path;
@@ -396,6 +430,13 @@ std::optional<Bicycle> read_bicycle(const json& j, const std::string& path, Fiel
   } else {
     errors.add(self, json_text(j), kBicycleShapes);
     return std::nullopt;
+  }
+  if (j.contains("std_dev") && b.parametrisation() == Parametrisation::benchmark) {
+    // Standard deviations given beside the numbers (or replacing a preset's or a file's)
+    if (auto s = read_std_dev(j["std_dev"], field_path(path, "std_dev"), errors)) {
+      b.uncertainty = ParamUncertainty{*s, std::nullopt};
+      b.uncertainty_given = true;
+    }
   }
   if (errors.size() != before) return std::nullopt;
   apply_rules(b, path, where, errors);

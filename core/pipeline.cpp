@@ -159,3 +159,33 @@ std::string band_json(const Design& d, Workspace& ws) {
 }
 
 }  // namespace bikestab
+
+namespace bikestab {
+
+BandWithUncertainty analyse_band_uncertainty(const Design& d, const std::optional<UncertaintyOptions>& options,
+                                             Workspace& ws, const std::string& field) {
+  BandWithUncertainty r{analyse_band(d, ws), std::nullopt};
+  if (!options && !d.bicycle.uncertainty_given) return r;
+  const Params* p = d.bicycle.benchmark();
+  if (!p)
+    throw ValidationError({{field, "sevilla",
+                            "the uncertainty of a band is computed from the benchmark parameters: convert the "
+                            "bicycle first (bikestab convert --to benchmark)"}});
+  if (!d.bicycle.uncertainty)
+    throw ValidationError({{field, "no standard deviations",
+                            "the bicycle carries no standard deviations: give \"std_dev\" beside its parameters, or "
+                            "a BicycleParameters file with +/-"}});
+  r.uncertainty = band_uncertainty(*p, r.band.band, *r.band.sensitivities, *d.bicycle.uncertainty,
+                                   options.value_or(UncertaintyOptions{}));
+  return r;
+}
+
+std::string band_json(const Design& d, const std::optional<UncertaintyOptions>& options, Workspace& ws,
+                      const std::string& field) {
+  const ResultTags tags = tags_of(d);
+  const BandWithUncertainty r = analyse_band_uncertainty(d, options, ws, field);
+  return result_text(r.band.band, r.band.sensitivities ? &*r.band.sensitivities : nullptr, &tags,
+                     r.uncertainty ? &*r.uncertainty : nullptr);
+}
+
+}  // namespace bikestab

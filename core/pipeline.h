@@ -40,6 +40,7 @@
 #include <string>
 #include <vector>
 
+#include "core/band_uncertainty.h"
 #include "core/design.h"
 #include "core/result_store.h"
 #include "core/results_json.h"
@@ -96,6 +97,20 @@ std::string matrices_json(const Design& d, Workspace& ws);
 std::string eigenvalues_json(const Design& d, double speed, Workspace& ws);
 std::string sweep_json(const Design& d, std::span<const double> speeds, Workspace& ws);
 std::string band_json(const Design& d, Workspace& ws);
+
+// The band with how sure it is (core/band_uncertainty.h, docs/BICYCLEPARAMETERS.md): computed
+// with `options` when given, else first-order when the bicycle's input carried standard
+// deviations (Bicycle::uncertainty_given), else not at all (band_json's answer). Asking for it of
+// a bicycle without standard deviations, or not in the benchmark parametrisation, is a
+// ValidationError on `field`.
+struct BandWithUncertainty {
+  BandResult band;
+  std::optional<BandUncertainty> uncertainty;
+};
+BandWithUncertainty analyse_band_uncertainty(const Design& d, const std::optional<UncertaintyOptions>& options,
+                                             Workspace& ws, const std::string& field = "uncertainty");
+std::string band_json(const Design& d, const std::optional<UncertaintyOptions>& options, Workspace& ws,
+                      const std::string& field = "uncertainty");
 
 // What every serialised result says it was computed with.
 ResultTags tags_of(const Design& d);

@@ -1,5 +1,7 @@
 #include "core/results_json.h"
 
+#include "core/band_uncertainty.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -157,7 +159,7 @@ std::string result_text(const Sweep& s, const ResultTags* tags) {
   return out;
 }
 
-std::string result_text(const Band& b, const Sensitivities* s, const ResultTags* tags) {
+std::string result_text(const Band& b, const Sensitivities* s, const ResultTags* tags, const BandUncertainty* u) {
   std::string out;
   out.reserve(s ? 2048 : 512);
   JsonWriter w(out);
@@ -194,6 +196,10 @@ std::string result_text(const Band& b, const Sensitivities* s, const ResultTags*
     w.end_array();
   }
   w.end_array();
+  if (u) {
+    w.key("uncertainty");
+    write_json(w, *u);
+  }
   optional(w, "weave_birth_speed", b.weave_birth_speed);
   optional(w, "weave_speed", b.weave_speed);
   w.end_object();

@@ -23,8 +23,10 @@ struct ResultTags {
 std::string result_text(const Canonical& m, const ResultTags* tags = nullptr);
 std::string result_text(const EigenResult& r, const ResultTags* tags = nullptr);
 std::string result_text(const Sweep& s, const ResultTags* tags = nullptr);
-// The band, and the sensitivities when given.
-std::string result_text(const Band& b, const Sensitivities* s, const ResultTags* tags = nullptr);
+struct BandUncertainty;  // core/band_uncertainty.h
+// The band, and the sensitivities and the uncertainty when given.
+std::string result_text(const Band& b, const Sensitivities* s, const ResultTags* tags = nullptr,
+                        const BandUncertainty* u = nullptr);
 
 nlohmann::json to_json(const Canonical& m);
 nlohmann::json to_json(const EigenResult& r);

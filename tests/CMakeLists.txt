@@ -57,3 +57,5 @@ add_subdirectory(fuzz)
 bikestab_add_test(bicycleparameters_test SOURCES bicycleparameters_test.cpp LIBS bikestab::core)
 target_compile_definitions(bicycleparameters_test PRIVATE BIKESTAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   BIKESTAB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+bikestab_add_test(band_uncertainty_test SOURCES band_uncertainty_test.cpp LIBS bikestab::core)
+target_compile_definitions(band_uncertainty_test PRIVATE BIKESTAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

@@ -19,11 +19,9 @@
 #include <string_view>
 #include <vector>
 
-#include "core/parameters.h"
+#include "core/param_uncertainty.h"
 
 namespace bikestab::files {
-
-using ParamCovariance = Eigen::Matrix<double, 26, 26>;
 
 // Parameters with their standard deviations (0: exact), and the covariance when known (its
 // diagonal is std^2; absent: the parameters are taken as independent).
