@@ -1,11 +1,15 @@
 #include "cli/command.h"
 
+#include "core/files/bp_bicycle.h"
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <sstream>
 
+#include "core/files/bp_bicycle.h"
 #include "core/input.h"
 #include "core/limits.h"
 #include "core/presets.h"
@@ -110,7 +114,53 @@ void add_prefixed(FieldErrors& into, FieldErrors&& from, const std::string& pref
   }
 }
 
+// A BicycleParameters file (<Name>Benchmark.txt, <Name>Measured.txt) or data folder
+// (`path/to/data:Browser`), read through the input boundary as {"bicycleparameters": ...}; nullopt
+// (and no error) when `value` is neither.
+std::optional<std::optional<Bicycle>> read_bicycleparameters_flag(const std::string& value, FieldErrors& errors) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  std::string file, name;
+  if (const auto colon = value.rfind(':');
+      colon != std::string::npos && colon > 0 && fs::is_directory(value.substr(0, colon), ec)) {
+    name = value.substr(colon + 1);
+    try {
+      file = files::bicycleparameters_file(value.substr(0, colon), name, "--bike");
+    } catch (const ValidationError& e) {
+      errors.add(e);
+      return std::optional<Bicycle>();
+    }
+  } else if ((value.ends_with("Benchmark.txt") || value.ends_with("Measured.txt")) && fs::is_regular_file(value, ec)) {
+    file = value;
+    name = fs::path(value).filename().string();
+    name = name.substr(0, name.size() - (value.ends_with("Benchmark.txt") ? 13 : 12));
+  } else {
+    return std::nullopt;
+  }
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  const char* key = file.ends_with("Measured.txt") ? "measured_txt" : "benchmark_txt";
+  const nlohmann::json j = {{"name", name}, {"bicycleparameters", {{key, text.str()}, {"file", file}}}};
+  FieldErrors file_errors;
+  auto bike = read_bicycle(j, "", file_errors);
+  if (!file_errors.empty()) {
+    // the fields already name the file and the line
+    try {
+      file_errors.throw_if_any();
+    } catch (const ValidationError& e) {
+      for (FieldError err : e.errors()) {
+        if (err.field.starts_with("bicycleparameters.")) err.field = file;
+        errors.add(std::move(err.field), std::move(err.value), std::move(err.message));
+      }
+    }
+    return std::optional<Bicycle>();
+  }
+  return bike;
+}
+
 std::optional<Bicycle> read_bike_flag(const std::string& value, FieldErrors& errors) {
+  if (auto bp = read_bicycleparameters_flag(value, errors)) return std::move(*bp);
   // A preset first (as ever), then a file.
   std::error_code ec;
   if (find_preset(value) || !std::filesystem::exists(value, ec)) {

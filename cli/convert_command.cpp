@@ -6,6 +6,7 @@
 
 #include "cli/command.h"
 #include "core/conversion.h"
+#include "core/files/bp_bicycle.h"
 #include "core/input.h"
 
 namespace bikestab::cli {
@@ -20,12 +21,21 @@ struct ConvertOptions {
 int convert_command(const ConvertOptions& o) {
   FieldErrors errors;
   auto bike = read_bike_flag(o.design.bike, errors);
-  if (o.to != "benchmark")
-    errors.add("--to", json_text(o.to), "must be \"benchmark\" (the only target parametrisation)");
+  if (o.to != "benchmark" && o.to != "bicycleparameters")
+    errors.add("--to", json_text(o.to),
+               "must be \"benchmark\" (the 26 parameters) or \"bicycleparameters\" (a <Name>Benchmark.txt)");
   errors.throw_if_any();
 
   const Conversion c = convert_to_benchmark(*bike);
   const Params& p = c.params;
+  if (o.to == "bicycleparameters") {
+    // A BicycleParameters <Name>Benchmark.txt, with the standard deviations the bicycle carries
+    // (those of a sevilla bicycle are not converted: none written)
+    const bool same = bike->benchmark() != nullptr;
+    const Params* std = same && bike->uncertainty ? &bike->uncertainty->std : nullptr;
+    std::cout << files::write_benchmark_txt(p, std);
+    return 0;
+  }
   if (o.out.json) {
     print_json(to_json(c));
     return 0;
@@ -52,7 +62,9 @@ void add_convert_command(CLI::App& app) {
   CLI::App* cmd = add_command(app, "convert", "a bicycle as the 26 benchmark parameters (the JSON is a bicycle file)",
                               [o] { return convert_command(*o); });
   add_design_flags(*cmd, o->design, false);
-  cmd->add_option("--to", o->to, "the target parametrisation: benchmark")->required()->type_name("benchmark");
+  cmd->add_option("--to", o->to, "the target: benchmark, or bicycleparameters (a BicycleParameters <Name>Benchmark.txt)")
+      ->required()
+      ->type_name("benchmark|bicycleparameters");
   add_output_flags(*cmd, o->out, true);
 }
 

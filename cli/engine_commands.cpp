@@ -82,7 +82,26 @@ int eig_command(const EigOptions& o) {
 struct BandOptions {
   DesignFlags design;
   OutputFlags out;
+  std::string uncertainty;  // "", "first-order", "monte-carlo"
+  int samples = 10000;
+  long long seed = 1;
 };
+
+// --uncertainty/--samples/--seed through the API's reader, so the rules are the same.
+std::optional<UncertaintyOptions> read_uncertainty_flags(const BandOptions& o, FieldErrors& errors) {
+  if (o.uncertainty.empty()) return std::nullopt;
+  FieldErrors flag_errors;
+  auto u = read_uncertainty_options(json{{"method", o.uncertainty}, {"samples", o.samples}, {"seed", o.seed}}, "",
+                                    flag_errors);
+  if (!flag_errors.empty()) {
+    try {
+      flag_errors.throw_if_any();
+    } catch (const ValidationError& e) {
+      for (FieldError err : e.errors()) errors.add("--" + (err.field == "method" ? std::string("uncertainty") : err.field), err.value, err.message);
+    }
+  }
+  return u;
+}
 
 // The CSV of a band: a column per critical speed, its value in the first row and its derivative
 // with respect to each benchmark parameter in the rows below (benchmark bicycles only); a speed
@@ -102,13 +121,15 @@ void print_band_csv(const BandResult& r) {
 int band_command(const BandOptions& o) {
   FieldErrors errors;
   auto design = read_design_flags(o.design, errors);
+  const auto uncertainty = read_uncertainty_flags(o, errors);
   errors.throw_if_any();
   Workspace ws;
   if (o.out.json) {
-    print_json(band_json(*design, ws));
+    print_json(band_json(*design, uncertainty, ws, "--uncertainty"));
     return 0;
   }
-  const BandResult r = analyse_band(*design, ws);
+  const BandWithUncertainty ru = analyse_band_uncertainty(*design, uncertainty, ws, "--uncertainty");
+  const BandResult& r = ru.band;
   if (o.out.csv) {
     print_band_csv(r);
     return 0;
@@ -120,6 +141,25 @@ int band_command(const BandOptions& o) {
   std::cout << "  weave speed        " << speed(band.weave_speed) << "\n";
   std::cout << "  capsize speed      " << speed(band.capsize_speed) << "\n";
   std::cout << "  weave pair born at " << speed(band.weave_birth_speed) << "\n";
+  if (const auto& u = ru.uncertainty) {
+    const bool mc = u->options.method == UncertaintyMethod::monte_carlo;
+    auto line = [&](const char* what, const std::optional<SpeedSpread>& x) {
+      std::cout << "  " << what;
+      if (!x) {
+        std::cout << "none\n";
+        return;
+      }
+      std::cout << fmt("%.6f", x->value) << " +/- " << fmt("%.6f", x->std) << " m/s";
+      if (mc)
+        std::cout << " (mean; 2.5/50/97.5%: " << fmt("%.6f", *x->p2_5) << " " << fmt("%.6f", *x->p50) << " "
+                  << fmt("%.6f", *x->p97_5) << ", " << x->samples << " samples)";
+      std::cout << "\n";
+    };
+    std::cout << "  uncertainty (" << (mc ? "monte-carlo" : "first-order") << ")"
+              << (mc ? ", " + std::to_string(u->skipped) + " samples skipped (a broken physical rule)" : "") << "\n";
+    line("  weave speed      ", u->weave_speed);
+    line("  capsize speed    ", u->capsize_speed);
+  }
   for (const auto& c : band.crossings)
     std::cout << "  at " << fmt("%.10f", c.speed) << " m/s the " << mode_name(c.mode) << " mode becomes "
               << (c.becomes_stable ? "stable" : "unstable") << "\n";
@@ -236,6 +276,12 @@ void add_engine_commands(CLI::App& app) {
                                 [o] { return band_command(*o); });
     add_design_flags(*cmd, o->design);
     add_output_flags(*cmd, o->out, true);
+    cmd->add_option("--uncertainty", o->uncertainty,
+                    "how sure the band is, from the bicycle's standard deviations: first-order or monte-carlo "
+                    "(first-order by default when the bicycle file gives them)")
+        ->type_name("METHOD");
+    cmd->add_option("--samples", o->samples, "monte-carlo samples (default 10000)")->type_name("N");
+    cmd->add_option("--seed", o->seed, "monte-carlo seed (default 1)")->type_name("S");
     cmd->footer(
         cmd->get_footer() + "\n" +
         "--csv: a column per critical speed (weave_speed, capsize_speed); the row `speed` holds the speeds, the rows\n"

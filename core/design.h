@@ -28,7 +28,7 @@ struct Bicycle {
   // The standard deviations of the benchmark parameters (docs/BICYCLEPARAMETERS.md): from a
   // BicycleParameters file's +/-, a bicycle's "std_dev", or a preset's. `uncertainty_given`: the
   // input itself carried them (not only the preset), so the band answer shows how sure it is.
-  std::optional<ParamUncertainty> uncertainty;
+  std::optional<ParamUncertainty> uncertainty{};
   bool uncertainty_given = false;
 
   Parametrisation parametrisation() const {

@@ -129,10 +129,13 @@ ApiReply post_sweep(const ApiRequest& rq, ApiContext& ctx) {
 
 ApiReply post_band(const ApiRequest& rq, ApiContext& ctx) {
   FieldErrors errors;
-  const json body = request_object(rq.body, {"bicycle"}, {"model"}, errors);
-  const Design d = design_of(body, errors);
+  const json body = request_object(rq.body, {"bicycle"}, {"model", "uncertainty"}, errors);
+  std::optional<UncertaintyOptions> uncertainty;
+  const Design d = design_of(body, errors, [&] {
+    if (body.contains("uncertainty")) uncertainty = read_uncertainty_options(body["uncertainty"], "uncertainty", errors);
+  });
   Workspace ws = workspace(ctx);
-  std::string text = band_json(d, ws);
+  std::string text = band_json(d, uncertainty, ws);
   return answer(std::move(text), ws);
 }
 

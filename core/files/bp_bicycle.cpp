@@ -431,8 +431,8 @@ std::string write_benchmark_txt(const Params& p, const Params* std) {
   return write_text_file(entries);
 }
 
-FolderBicycle read_bicycleparameters_folder(const std::string& folder, const std::string& name,
-                                            const std::string& field, bool prefer_measured) {
+std::string bicycleparameters_file(const std::string& folder, const std::string& name, const std::string& field,
+                                   bool prefer_measured) {
   namespace fs = std::filesystem;
   const fs::path bike = fs::path(folder) / "bicycles" / name;
   const fs::path bench = bike / "Parameters" / (name + "Benchmark.txt");
@@ -443,13 +443,18 @@ FolderBicycle read_bicycleparameters_folder(const std::string& folder, const std
     throw ValidationError({{field, folder + ":" + name,
                             "a BicycleParameters data folder holds bicycles/<Name>/Parameters/<Name>Benchmark.txt "
                             "or bicycles/<Name>/RawData/<Name>Measured.txt; neither is there"}});
-  const bool use_meas = has_meas && (prefer_measured || !has_bench);
-  const fs::path p = use_meas ? meas : bench;
+  return ((has_meas && (prefer_measured || !has_bench)) ? meas : bench).string();
+}
+
+FolderBicycle read_bicycleparameters_folder(const std::string& folder, const std::string& name,
+                                            const std::string& field, bool prefer_measured) {
+  const std::filesystem::path p = bicycleparameters_file(folder, name, field, prefer_measured);
   std::ifstream is(p, std::ios::binary);
   std::ostringstream s;
   s << is.rdbuf();
   const std::string label = p.filename().string();
-  return {p.string(), use_meas ? read_measured_txt(s.str(), label) : read_benchmark_txt(s.str(), label)};
+  const bool meas = label.ends_with("Measured.txt");
+  return {p.string(), meas ? read_measured_txt(s.str(), label) : read_benchmark_txt(s.str(), label)};
 }
 
 }  // namespace bikestab::files

@@ -68,6 +68,9 @@ std::string write_benchmark_txt(const Params& p, const Params* std = nullptr);
 // bicycles/<Name>/Parameters/<Name>Benchmark.txt when there is one (as the peer does), else
 // bicycles/<Name>/RawData/<Name>Measured.txt. `prefer_measured` takes the Measured.txt first.
 // A missing folder or bicycle is a ValidationError on `field`.
+// The path of the file read_bicycleparameters_folder reads.
+std::string bicycleparameters_file(const std::string& folder, const std::string& name, const std::string& field,
+                                   bool prefer_measured = false);
 struct FolderBicycle {
   std::string file;  // the file read
   UncertainParams params;
