@@ -260,3 +260,60 @@ TEST(Cli, BicycleFilesThroughTheBoundary) {
 
 }  // namespace
 }  // namespace bikestab
+
+// ---- BicycleParameters files (core/files/bp_bicycle.h, docs/BICYCLEPARAMETERS.md) ----
+
+namespace bikestab {
+namespace {
+
+const std::string kBpData = BIKESTAB_TEST_DATA_DIR "/../../data/bicycleparameters";
+
+TEST(Cli, BicycleParametersFolderAndFilesAreBicycles) {
+  // the folder form reads BrowserBenchmark.txt, whose +/- give the band's first-order uncertainty
+  const CliRun r = run("band --bike " + kBpData + ":Browser --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["uncertainty"]["method"], "first-order");
+  EXPECT_GT(j["uncertainty"]["weave_speed"]["std"].get<double>(), 0);
+  // the same numbers as the preset (its IByy is the realised one too)
+  const auto preset = nlohmann::json::parse(run("band --bike browser --json").out);
+  EXPECT_EQ(j["weave_speed"], preset["weave_speed"]);
+  // a Measured.txt, monte carlo
+  const CliRun m = run("band --bike " + kBpData + "/bicycles/Rigid/RawData/RigidMeasured.txt --uncertainty monte-carlo "
+                       "--samples 500 --seed 3 --json");
+  ASSERT_EQ(m.status, 0) << m.out;
+  const auto mj = nlohmann::json::parse(m.out);
+  EXPECT_EQ(mj["uncertainty"]["samples"], 500);
+  EXPECT_TRUE(mj["uncertainty"]["weave_speed"].contains("p97_5"));
+}
+
+TEST(Cli, BadBicycleParametersFileNamesFileLineAndRule) {
+  const std::string path = ::testing::TempDir() + "ZeroMeasured.txt";
+  std::ifstream in(kBpData + "/bicycles/Browser/RawData/BrowserMeasured.txt");
+  std::stringstream s;
+  s << in.rdbuf();
+  std::string text = s.str();
+  text.replace(text.find("TcB1 = 1.71730688911"), 20, "TcB1 = 0");
+  std::ofstream(path) << text;
+  const CliRun r = run("band --bike " + path, true);
+  EXPECT_EQ(r.status, 3);
+  EXPECT_NE(r.out.find(path + ":38: TcB1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("a period must be positive"), std::string::npos) << r.out;
+  std::remove(path.c_str());
+}
+
+TEST(Cli, ConvertToBicycleParametersReadsBack) {
+  const CliRun r = run("convert --bike benchmark --to bicycleparameters");
+  ASSERT_EQ(r.status, 0);
+  const std::string path = ::testing::TempDir() + "RoundBenchmark.txt";
+  std::ofstream(path) << r.out;
+  const auto a = nlohmann::json::parse(run("band --bike benchmark --json").out);
+  const auto b = nlohmann::json::parse(run("band --bike " + path + " --json").out);
+  EXPECT_EQ(a["weave_speed"], b["weave_speed"]);
+  EXPECT_EQ(a["capsize_speed"], b["capsize_speed"]);
+  EXPECT_FALSE(b.contains("uncertainty"));  // the benchmark has no standard deviations
+  std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace bikestab

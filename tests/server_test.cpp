@@ -1153,5 +1153,56 @@ TEST(ServeProcess, SigtermShutsDownGracefullyAndCommitsPendingResults) {
   EXPECT_NE(log.str().find(R"("path":"/api/v1/band")"), std::string::npos) << log.str();
 }
 
+
+// ---- BicycleParameters files and the band's uncertainty (docs/BICYCLEPARAMETERS.md) ----
+
+std::string bp_file(const std::string& rel) {
+  std::ifstream in(BIKESTAB_TEST_DATA_DIR "/../../data/bicycleparameters/bicycles/" + rel, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST_F(ServerTest, BandOfABicycleParametersFileCarriesItsUncertainty) {
+  const std::string text = bp_file("Browser/RawData/BrowserMeasured.txt");
+  auto r = post("/api/v1/band", json{{"bicycle", {{"bicycleparameters", {{"measured_txt", text}}}}}});
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  const json j = json::parse(r->body);
+  EXPECT_EQ(j["uncertainty"]["method"], "first-order");
+  EXPECT_GT(j["uncertainty"]["weave_speed"]["std"].get<double>(), 0);
+  // Monte Carlo on request, of a preset's own standard deviations
+  auto mc = post("/api/v1/band", json{{"bicycle", {{"preset", "browser"}}},
+                                      {"uncertainty", {{"method", "monte-carlo"}, {"samples", 500}, {"seed", 2}}}});
+  ASSERT_TRUE(mc);
+  ASSERT_EQ(mc->status, 200) << mc->body;
+  EXPECT_EQ(json::parse(mc->body)["uncertainty"]["samples"], 500);
+  // without either, the answer is the plain band
+  auto plain = post("/api/v1/band", json{{"bicycle", {{"preset", "browser"}}}});
+  ASSERT_TRUE(plain);
+  EXPECT_FALSE(json::parse(plain->body).contains("uncertainty"));
+}
+
+TEST_F(ServerTest, BadBicycleParametersFilesAre422NamingFileLineAndRule) {
+  std::string text = bp_file("Browser/RawData/BrowserMeasured.txt");
+  text.replace(text.find("TcB1 = 1.71730688911"), 20, "TcB1 = 0");
+  auto r = post("/api/v1/band", json{{"bicycle", {{"bicycleparameters", {{"measured_txt", text}}}}}});
+  const json p = expect_invalid(r, {"bicycle.bicycleparameters.measured_txt:38: TcB1"});
+  EXPECT_EQ(p["errors"][0]["message"], "a period must be positive");
+  auto unknown = post("/api/v1/band", json{{"bicycle", {{"bicycleparameters",
+                                                         {{"benchmark_txt", bp_file("Browser/Parameters/BrowserBenchmark.txt") + "foo = 1\n"},
+                                                          {"file", "BrowserBenchmark.txt"}}}}}});
+  expect_invalid(unknown, {"BrowserBenchmark.txt:27: foo"});
+  auto samples = post("/api/v1/band", json{{"bicycle", {{"preset", "browser"}}},
+                                           {"uncertainty", {{"method", "monte-carlo"}, {"samples", 1}}}});
+  expect_invalid(samples, {"uncertainty.samples"});
+  auto none = post("/api/v1/band", json{{"bicycle", {{"preset", "benchmark"}}}, {"uncertainty", json::object()}});
+  expect_invalid(none, {"uncertainty"});
+  // the server keeps serving
+  auto again = post("/api/v1/band", json{{"bicycle", {{"preset", "benchmark"}}}});
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->status, 200);
+}
+
 }  // namespace
 }  // namespace bikestab::server
