@@ -30,6 +30,7 @@ add_library(bikestab_core
   files/bp_text.cpp
   files/bp_bicycle.cpp
   band_uncertainty.cpp
+  steer_axis_inertia.cpp
   ${gen}/engine_version_data.h
 )
 add_library(bikestab::core ALIAS bikestab_core)

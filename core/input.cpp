@@ -7,6 +7,7 @@
 #include "core/band_uncertainty.h"
 #include "core/files/bp_bicycle.h"
 #include "core/presets.h"
+#include "core/steer_axis_inertia.h"
 #include "core/sweep.h"
 
 namespace bikestab {
@@ -238,6 +239,36 @@ const char* kBicycleShapes =
     "must hold \"preset\" (with optional \"overrides\"), \"parameters\" (with optional \"parametrisation\") or "
     "\"bicycleparameters\" (a BicycleParameters file: {\"benchmark_txt\": text} or {\"measured_txt\": text})";
 
+// "parameters" without IHxx, IHxz, IHzz, and "front_frame_steer_axis": {"I_steer_axis", "I_perp",
+// "I_product"} (core/steer_axis_inertia.h) in their place.
+void read_with_steer_axis_inertia(const json& j, const std::string& path, Params& p, FieldErrors& errors) {
+  const std::string sa = field_path(path, "front_frame_steer_axis");
+  json params = j["parameters"];
+  if (params.is_object()) {
+    for (const char* n : {"IHxx", "IHxz", "IHzz"}) {
+      if (params.contains(n)) {
+        errors.add(field_path(field_path(path, "parameters"), n), json_text(params[n]),
+                   "give the front frame's inertia either as IHxx, IHxz, IHzz or as \"front_frame_steer_axis\"");
+        return;
+      }
+      params[n] = 0.0;  // placeholders, replaced below
+    }
+  }
+  read_all(params, field_path(path, "parameters"), p, errors);
+  const json& f = j["front_frame_steer_axis"];
+  if (!read_object(f, sa, {"I_steer_axis", "I_perp", "I_product"}, {}, errors)) return;
+  const auto axis = read_number(f["I_steer_axis"], field_path(sa, "I_steer_axis"), errors);
+  const auto perp = read_number(f["I_perp"], field_path(sa, "I_perp"), errors);
+  const auto product = read_number(f["I_product"], field_path(sa, "I_product"), errors);
+  if (!axis || !perp || !product) return;
+  apply_steer_axis_inertia(p, {*axis, *perp, *product});
+  // the physical rules then name IHxx, IHxz, IHzz; say where they came from
+  if (!(*axis >= p.mH * steer_axis_distance(p) * steer_axis_distance(p)))
+    errors.add(field_path(sa, "I_steer_axis"), format_number(*axis),
+               "the moment about the steer axis is at least mH d^2 (d = " + format_number(steer_axis_distance(p)) +
+                   " m, the mass centre's distance from the axis)");
+}
+
 // {"benchmark_txt": text} or {"measured_txt": text}, with an optional "file" naming it in errors
 // (core/files/bp_bicycle.h): the realised parameters and their uncertainty into `b`.
 void read_bicycleparameters(const json& f, const std::string& path, Bicycle& b, FieldErrors& errors) {
@@ -404,7 +435,8 @@ std::optional<Bicycle> read_bicycle(const json& j, const std::string& path, Fiel
     if (j.contains("overrides"))
       std::visit([&](auto& p) { read_overrides(j["overrides"], where, p, errors); }, b.params);
   } else if (j.contains("parameters")) {
-    read_object(j, path, {"parameters"}, {"parametrisation", "name", "source", "description", "std_dev", "corrections"},
+    read_object(j, path, {"parameters"},
+                {"parametrisation", "name", "source", "description", "std_dev", "corrections", "front_frame_steer_axis"},
                 errors);
     if (j.contains("name") && j["name"].is_string()) b.name = j["name"].get<std::string>();
     if (j.contains("parametrisation")) {
@@ -417,7 +449,14 @@ std::optional<Bicycle> read_bicycle(const json& j, const std::string& path, Fiel
       }
     }
     where = field_path(path, "parameters");
-    std::visit([&](auto& p) { read_all(j["parameters"], where, p, errors); }, b.params);
+    if (j.contains("front_frame_steer_axis") && b.parametrisation() == Parametrisation::benchmark) {
+      read_with_steer_axis_inertia(j, path, std::get<Params>(b.params), errors);
+    } else {
+      if (j.contains("front_frame_steer_axis"))
+        errors.add(field_path(path, "front_frame_steer_axis"), "sevilla",
+                   "the front frame's steer-axis inertia is an input of the benchmark parametrisation");
+      std::visit([&](auto& p) { read_all(j["parameters"], where, p, errors); }, b.params);
+    }
   } else if (j.contains("bicycleparameters")) {
     read_object(j, path, {"bicycleparameters"}, {"name", "std_dev"}, errors);
     if (j.contains("name") && j["name"].is_string()) b.name = j["name"].get<std::string>();

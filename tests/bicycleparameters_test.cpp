@@ -8,10 +8,14 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "core/files/bp_bicycle.h"
+#include "core/input.h"
+#include "core/presets.h"
+#include "core/steer_axis_inertia.h"
 
 namespace fs = std::filesystem;
 using bikestab::Params;
@@ -199,4 +203,61 @@ TEST(BicycleParametersFiles, BadMeasuredTxtNamesFileLineAndRule) {
     ASSERT_EQ(errs.size(), 1u);
     EXPECT_EQ(errs[0].field, "M.txt: TtH2");
   }
+}
+
+// ---- The front frame's inertia about the steer axis (core/steer_axis_inertia.h) ----
+
+TEST(SteerAxisInertia, RoundTripsEveryPresetExactly) {
+  int n = 0;
+  for (const auto& preset : bikestab::presets()) {
+    const Params* p = preset.bicycle.benchmark();
+    if (!p) continue;
+    const bikestab::SteerAxisInertia s = bikestab::steer_axis_inertia(*p);
+    Params q = *p;
+    q.IHxx = q.IHxz = q.IHzz = -1;
+    bikestab::apply_steer_axis_inertia(q, s);
+    EXPECT_NEAR(q.IHxx, p->IHxx, 1e-14) << preset.name;
+    EXPECT_NEAR(q.IHxz, p->IHxz, 1e-14) << preset.name;
+    EXPECT_NEAR(q.IHzz, p->IHzz, 1e-14) << preset.name;
+    ++n;
+  }
+  EXPECT_GT(n, 10);
+}
+
+TEST(SteerAxisInertia, AgreesWithAnIndependentProjection) {
+  // The moment about a line = u^T I_G u + m (distance)^2: the benchmark's own tensor projected on
+  // the steer axis direction, and the distance from a point of the axis, computed separately.
+  const Params p = std::get<Params>(bikestab::parse_bicycle(nlohmann::json{{"preset", "benchmark"}}).params);
+  const double ux = std::sin(p.lam), uz = std::cos(p.lam);
+  const double IGuu = ux * ux * p.IHxx + 2 * ux * uz * p.IHxz + uz * uz * p.IHzz;
+  const double rx = p.xH - (p.w + p.c), rz = p.zH;        // from the trail point on the ground
+  const double along = rx * ux + rz * uz;                 // component along the axis
+  const double d2 = rx * rx + rz * rz - along * along;    // Pythagoras
+  EXPECT_NEAR(bikestab::steer_axis_inertia(p).I_steer_axis, IGuu + p.mH * d2, 1e-14);
+  // the moment about x_s: x_s^T I x_s
+  const double xs = std::cos(p.lam), zs = -std::sin(p.lam);
+  EXPECT_NEAR(bikestab::steer_axis_inertia(p).I_perp, xs * xs * p.IHxx + 2 * xs * zs * p.IHxz + zs * zs * p.IHzz, 1e-14);
+}
+
+TEST(SteerAxisInertia, IsABicycleInputAndItsErrorsNameTheField) {
+  const Params p = std::get<Params>(bikestab::parse_bicycle(nlohmann::json{{"preset", "benchmark"}}).params);
+  const bikestab::SteerAxisInertia s = bikestab::steer_axis_inertia(p);
+  nlohmann::json params = bikestab::params_to_json(p);
+  params.erase("IHxx");
+  params.erase("IHxz");
+  params.erase("IHzz");
+  const nlohmann::json j = {{"parameters", params},
+                            {"front_frame_steer_axis",
+                             {{"I_steer_axis", s.I_steer_axis}, {"I_perp", s.I_perp}, {"I_product", s.I_product}}}};
+  const Params q = std::get<Params>(bikestab::parse_bicycle(j).params);
+  EXPECT_NEAR(q.IHxx, p.IHxx, 1e-14);
+  EXPECT_NEAR(q.IHxz, p.IHxz, 1e-14);
+  EXPECT_NEAR(q.IHzz, p.IHzz, 1e-14);
+  nlohmann::json bad = j;
+  bad["front_frame_steer_axis"]["I_steer_axis"] = 0.0;
+  const auto errs = errors_of([&] { bikestab::parse_bicycle(bad, "bicycle"); });
+  ASSERT_FALSE(errs.empty());
+  bool named = false;
+  for (const auto& e : errs) named = named || e.field == "bicycle.front_frame_steer_axis.I_steer_axis";
+  EXPECT_TRUE(named);
 }
