@@ -13,7 +13,7 @@ namespace {
 // The POST routes that compute an answer from the body and change nothing a later request sees
 // (the cache they fill is not observable). Every other non-GET route is a write.
 constexpr std::string_view kComputations[] = {"/api/v1/eigenvalues", "/api/v1/sweep", "/api/v1/band",
-                                              "/api/v1/matrices"};
+                                              "/api/v1/matrices", "/api/v1/convert"};
 constexpr std::string_view kLoopbackNames[] = {"localhost", "127.0.0.1", "[::1]"};
 constexpr const char* kCorsMethods = "GET, HEAD, POST, DELETE, OPTIONS";
 constexpr const char* kCorsHeaders = "Authorization, Content-Type";

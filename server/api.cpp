@@ -5,7 +5,9 @@
 #include <cstring>
 #include <optional>
 
+#include "core/conversion.h"
 #include "core/design_key.h"
+#include "core/files/bp_bicycle.h"
 #include "core/input.h"
 #include "core/pipeline.h"
 #include "core/presets.h"
@@ -148,6 +150,31 @@ ApiReply post_matrices(const ApiRequest& rq, ApiContext& ctx) {
   return answer(std::move(text), ws);
 }
 
+// {"bicycle": BIKE, "to": "benchmark" | "bicycleparameters"}: the bicycle as the 26 benchmark
+// parameters (JSON, itself a bicycle, with its "std_dev" when it carries them) or as a
+// BicycleParameters <Name>Benchmark.txt (text/plain). The page imports BicycleParameters files
+// through it.
+ApiReply post_convert(const ApiRequest& rq, ApiContext&) {
+  FieldErrors errors;
+  const json body = request_object(rq.body, {"bicycle", "to"}, {}, errors);
+  std::optional<Bicycle> bike;
+  if (body.contains("bicycle")) bike = read_bicycle(body["bicycle"], "bicycle", errors);
+  const bool text = body.contains("to") && body["to"] == "bicycleparameters";
+  if (body.contains("to") && !text && body["to"] != "benchmark")
+    errors.add("to", json_text(body["to"]), "must be \"benchmark\" or \"bicycleparameters\"");
+  errors.throw_if_any();
+  const Conversion c = convert_to_benchmark(*bike);
+  const Params* std = bike->benchmark() && bike->uncertainty ? &bike->uncertainty->std : nullptr;
+  if (text) {
+    ApiReply r = ok(files::write_benchmark_txt(c.params, std));
+    r.content_type = "text/plain; charset=utf-8";
+    return r;
+  }
+  json out = to_json(c);
+  if (std) out["std_dev"] = params_to_json(*std);
+  return ok(out.dump());
+}
+
 constexpr Route kRoutes[] = {
     {"GET", "/api/v1/health", get_health},
     {"GET", "/api/v1/openapi.json", get_openapi},
@@ -157,6 +184,7 @@ constexpr Route kRoutes[] = {
     {"POST", "/api/v1/sweep", post_sweep},
     {"POST", "/api/v1/band", post_band},
     {"POST", "/api/v1/matrices", post_matrices},
+    {"POST", "/api/v1/convert", post_convert},
 };
 
 }  // namespace

@@ -1204,5 +1204,27 @@ TEST_F(ServerTest, BadBicycleParametersFilesAre422NamingFileLineAndRule) {
   EXPECT_EQ(again->status, 200);
 }
 
+
+TEST_F(ServerTest, ConvertReadsABicycleParametersFileAndWritesOne) {
+  const std::string text = bp_file("Rigid/RawData/RigidMeasured.txt");
+  auto r = post("/api/v1/convert", json{{"bicycle", {{"bicycleparameters", {{"measured_txt", text}}}}}, {"to", "benchmark"}});
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  const json j = json::parse(r->body);
+  EXPECT_EQ(j["parameters"].size(), 26u);
+  EXPECT_GT(j["std_dev"]["lam"].get<double>(), 0);
+  // the JSON is itself a bicycle: same band as the file
+  auto a = post("/api/v1/band", json{{"bicycle", {{"parameters", j["parameters"]}}}});
+  auto b = post("/api/v1/band", json{{"bicycle", {{"bicycleparameters", {{"measured_txt", text}}}}}});
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(json::parse(a->body)["weave_speed"], json::parse(b->body)["weave_speed"]);
+  auto t = post("/api/v1/convert", json{{"bicycle", {{"preset", "benchmark"}}}, {"to", "bicycleparameters"}});
+  ASSERT_TRUE(t);
+  ASSERT_EQ(t->status, 200);
+  EXPECT_EQ(t->body.substr(0, 4), "w = ");
+  auto bad = post("/api/v1/convert", json{{"bicycle", {{"preset", "benchmark"}}}, {"to", "yaml"}});
+  expect_invalid(bad, {"to"});
+}
+
 }  // namespace
 }  // namespace bikestab::server

@@ -8,6 +8,7 @@ import { EigenPlots } from './plots.js';
 import { drawSideView } from './sideview.js';
 import { sweepCsv, download, slug } from './export.js';
 import { Studies } from './studies.js';
+import { readBicycleParametersFile, importErrorText } from './bicycleparameters.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -460,6 +461,18 @@ function wire() {
   $('params').addEventListener('submit', (e) => { e.preventDefault(); analyse(); });
   $('preset').addEventListener('change', () => { if ($('preset').value) loadPreset($('preset').value); });
   $('import-btn').addEventListener('click', () => $('import-file').click());
+  $('import-bp-btn').addEventListener('click', () => $('import-bp-file').click());
+  $('import-bp-file').addEventListener('change', async () => {
+    const file = $('import-bp-file').files[0];
+    $('import-bp-file').value = '';
+    if (!file) return;
+    $('import-error').textContent = '';
+    try {
+      await setBicycle(await readBicycleParametersFile(await file.text(), file.name));
+    } catch (e) {
+      $('import-error').textContent = `${file.name}: ${importErrorText(e)}`;
+    }
+  });
   $('import-file').addEventListener('change', async () => {
     const file = $('import-file').files[0];
     if (file) await importBicycle(await file.text(), file.name);
