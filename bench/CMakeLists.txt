@@ -12,3 +12,8 @@ target_link_libraries(studies_bench PRIVATE bikestab::studies benchmark::benchma
 set_target_properties(studies_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 bikestab_warnings(studies_bench)
 target_compile_definitions(studies_bench PRIVATE BIKESTAB_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples/studies")
+add_executable(bicycleparameters_bench bicycleparameters_bench.cpp)
+target_link_libraries(bicycleparameters_bench PRIVATE bikestab::core benchmark::benchmark)
+set_target_properties(bicycleparameters_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+bikestab_warnings(bicycleparameters_bench)
+target_compile_definitions(bicycleparameters_bench PRIVATE BIKESTAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
