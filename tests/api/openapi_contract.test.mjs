@@ -378,6 +378,14 @@ describe('OpenAPI contract of bikestab serve', { concurrency: false }, () => {
     await commonPostFailures('/api/v1/matrices', { bicycle: { preset: 'benchmark' } });
   });
 
+  it('POST /api/v1/convert', async () => {
+    const conv = await call('post', '/api/v1/convert', { json: { bicycle: { preset: 'browser' }, to: 'benchmark' }, expect: 200 });
+    assert.equal(Object.keys(conv.data.parameters).length, 26);
+    await call('post', '/api/v1/convert', { json: { bicycle: { preset: 'sevilla-thesis' }, to: 'benchmark' }, expect: 200 });
+    await call('post', '/api/v1/convert', { json: { bicycle: { preset: 'benchmark' }, to: 'yaml' }, expect: 422 });
+    await commonPostFailures('/api/v1/convert', { bicycle: { preset: 'benchmark' }, to: 'benchmark' });
+  });
+
   it('the studies: submit, poll, result, list, cancel, and their failures', async () => {
     const waitEnded = async (id) => {
       const until = Date.now() + STUDY_MS;

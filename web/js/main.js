@@ -36,6 +36,8 @@ let debounce = null;
 function currentBicycle(params = state.params, parametrisation = state.parametrisation) {
   const b = { parameters: { ...params } };
   if (parametrisation !== 'benchmark') b.parametrisation = parametrisation;
+  // the standard deviations of an imported BicycleParameters file: the band says how sure it is
+  else if (state.stdDev && params === state.params) b.std_dev = { ...state.stdDev };
   return b;
 }
 
@@ -142,7 +144,8 @@ function onParamInput(e) {
   scheduleAnalyse(e.type === 'change' ? 0 : 400);
 }
 
-function setBicycle({ name, parametrisation, parameters }) {
+function setBicycle({ name, parametrisation, parameters, std_dev: stdDev }) {
+  state.stdDev = stdDev && Object.values(stdDev).some((x) => x > 0) ? { ...stdDev } : null;
   state.name = name || 'imported';
   state.parametrisation = parametrisation || 'benchmark';
   state.params = { ...parameters };
@@ -255,8 +258,13 @@ function bandRows(band) {
     const width = hi === null ? 'no upper limit' : `width ${fmt(hi - lo, 4)} m/s`;
     rows.push([`stable interval ${i + 1}`, `${num10(lo)} to ${hi === null ? '∞' : num10(hi)} m/s`, width]);
   });
-  rows.push(['weave speed v_w', band.weave_speed === null ? 'none' : `${num10(band.weave_speed)} m/s`, 'weave becomes stable']);
-  rows.push(['capsize speed v_c', band.capsize_speed === null ? 'none' : `${num10(band.capsize_speed)} m/s`, 'capsize becomes unstable']);
+  // with the first-order standard deviation when the bicycle carries them (docs/BICYCLEPARAMETERS.md)
+  const pm = (key) => {
+    const u = band.uncertainty && band.uncertainty[key];
+    return u ? ` ± ${fmt(u.std, 3)}` : '';
+  };
+  rows.push(['weave speed v_w', band.weave_speed === null ? 'none' : `${num10(band.weave_speed)}${pm('weave_speed')} m/s`, 'weave becomes stable']);
+  rows.push(['capsize speed v_c', band.capsize_speed === null ? 'none' : `${num10(band.capsize_speed)}${pm('capsize_speed')} m/s`, 'capsize becomes unstable']);
   rows.push(['weave pair born v_d', band.weave_birth_speed === null ? 'none' : `${num10(band.weave_birth_speed)} m/s`, '']);
   return rows;
 }
@@ -389,7 +397,7 @@ async function importBicycle(text, fileName) {
     return;
   }
   const name = typeof j.name === 'string' && j.name ? j.name : fileName.replace(/\.json$/i, '');
-  await setBicycle({ name, parametrisation, parameters });
+  await setBicycle({ name, parametrisation, parameters, std_dev: j.std_dev });
 }
 
 function exportBicycle() {
