@@ -29,6 +29,9 @@ add_library(bikestab_core
   error_report.cpp
   files/bp_text.cpp
   sampling/designs.cpp
+  files/bp_bicycle.cpp
+  band_uncertainty.cpp
+  steer_axis_inertia.cpp
   ${gen}/engine_version_data.h
 )
 add_library(bikestab::core ALIAS bikestab_core)

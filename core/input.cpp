@@ -4,7 +4,10 @@
 #include <cctype>
 #include <cmath>
 
+#include "core/band_uncertainty.h"
+#include "core/files/bp_bicycle.h"
 #include "core/presets.h"
+#include "core/steer_axis_inertia.h"
 #include "core/sweep.h"
 
 namespace bikestab {
@@ -233,7 +236,61 @@ bool any_parameter_name(const json& j) {
 }
 
 const char* kBicycleShapes =
-    "must hold \"preset\" (with optional \"overrides\") or \"parameters\" (with optional \"parametrisation\")";
+    "must hold \"preset\" (with optional \"overrides\"), \"parameters\" (with optional \"parametrisation\") or "
+    "\"bicycleparameters\" (a BicycleParameters file: {\"benchmark_txt\": text} or {\"measured_txt\": text})";
+
+// "parameters" without IHxx, IHxz, IHzz, and "front_frame_steer_axis": {"I_steer_axis", "I_perp",
+// "I_product"} (core/steer_axis_inertia.h) in their place.
+void read_with_steer_axis_inertia(const json& j, const std::string& path, Params& p, FieldErrors& errors) {
+  const std::string sa = field_path(path, "front_frame_steer_axis");
+  json params = j["parameters"];
+  if (params.is_object()) {
+    for (const char* n : {"IHxx", "IHxz", "IHzz"}) {
+      if (params.contains(n)) {
+        errors.add(field_path(field_path(path, "parameters"), n), json_text(params[n]),
+                   "give the front frame's inertia either as IHxx, IHxz, IHzz or as \"front_frame_steer_axis\"");
+        return;
+      }
+      params[n] = 0.0;  // placeholders, replaced below
+    }
+  }
+  read_all(params, field_path(path, "parameters"), p, errors);
+  const json& f = j["front_frame_steer_axis"];
+  if (!read_object(f, sa, {"I_steer_axis", "I_perp", "I_product"}, {}, errors)) return;
+  const auto axis = read_number(f["I_steer_axis"], field_path(sa, "I_steer_axis"), errors);
+  const auto perp = read_number(f["I_perp"], field_path(sa, "I_perp"), errors);
+  const auto product = read_number(f["I_product"], field_path(sa, "I_product"), errors);
+  if (!axis || !perp || !product) return;
+  apply_steer_axis_inertia(p, {*axis, *perp, *product});
+  // the physical rules then name IHxx, IHxz, IHzz; say where they came from
+  if (!(*axis >= p.mH * steer_axis_distance(p) * steer_axis_distance(p)))
+    errors.add(field_path(sa, "I_steer_axis"), format_number(*axis),
+               "the moment about the steer axis is at least mH d^2 (d = " + format_number(steer_axis_distance(p)) +
+                   " m, the mass centre's distance from the axis)");
+}
+
+// {"benchmark_txt": text} or {"measured_txt": text}, with an optional "file" naming it in errors
+// (core/files/bp_bicycle.h): the realised parameters and their uncertainty into `b`.
+void read_bicycleparameters(const json& f, const std::string& path, Bicycle& b, FieldErrors& errors) {
+  if (!read_object(f, path, {}, {"benchmark_txt", "measured_txt", "file"}, errors)) return;
+  const bool bench = f.contains("benchmark_txt"), meas = f.contains("measured_txt");
+  if (bench == meas) {
+    errors.add(path, json_text(f), "must hold one of \"benchmark_txt\" and \"measured_txt\" (the file's text)");
+    return;
+  }
+  const std::string key = bench ? "benchmark_txt" : "measured_txt";
+  const auto text = read_string(f[key], field_path(path, key), limits::kMaxInputBytes, errors);
+  std::optional<std::string> label = field_path(path, key);
+  if (f.contains("file")) label = read_string(f["file"], field_path(path, "file"), limits::kMaxNameLength, errors);
+  if (!text || !label) return;
+  auto u = errors.attempt([&] {
+    return bench ? files::read_benchmark_txt(*text, *label) : files::read_measured_txt(*text, *label);
+  });
+  if (!u) return;
+  b.params = u->realised;
+  b.uncertainty = ParamUncertainty{u->std, u->covariance};
+  for (std::size_t i = 0; i < Params::kCount; ++i) b.uncertainty_given = b.uncertainty_given || u->std[i] > 0;
+}
 
 }  // namespace
 
@@ -349,7 +406,9 @@ std::optional<Bicycle> read_preset_name(const std::string& name, const std::stri
     errors.add(path, json_text(name), "unknown preset; GET /api/v1/bicycles or `bikestab presets` lists them");
     return std::nullopt;
   }
-  return p->bicycle;
+  Bicycle b = p->bicycle;
+  b.uncertainty_given = false;  // the preset's standard deviations are shown on request only
+  return b;
 }
 
 std::optional<Bicycle> read_bicycle(const json& j, const std::string& path, FieldErrors& errors) {
@@ -362,7 +421,7 @@ std::optional<Bicycle> read_bicycle(const json& j, const std::string& path, Fiel
   Bicycle b;
   std::string where;  // the object that holds the numbers, for the physical rules
   if (j.contains("preset")) {
-    read_object(j, path, {"preset"}, {"overrides"}, errors);
+    read_object(j, path, {"preset"}, {"overrides", "std_dev"}, errors);
     const json& name = j["preset"];
     if (!name.is_string()) {
       errors.add(field_path(path, "preset"), json_text(name), "must be a preset name (a string)");
@@ -371,11 +430,13 @@ std::optional<Bicycle> read_bicycle(const json& j, const std::string& path, Fiel
     auto preset = read_preset_name(name.get<std::string>(), field_path(path, "preset"), errors);
     if (!preset) return std::nullopt;
     b = std::move(*preset);
+    b.uncertainty_given = false;  // the preset's own standard deviations are shown on request only
     where = field_path(path, "overrides");
     if (j.contains("overrides"))
       std::visit([&](auto& p) { read_overrides(j["overrides"], where, p, errors); }, b.params);
   } else if (j.contains("parameters")) {
-    read_object(j, path, {"parameters"}, {"parametrisation", "name", "source", "description", "std_dev", "corrections"},
+    read_object(j, path, {"parameters"},
+                {"parametrisation", "name", "source", "description", "std_dev", "corrections", "front_frame_steer_axis"},
                 errors);
     if (j.contains("name") && j["name"].is_string()) b.name = j["name"].get<std::string>();
     if (j.contains("parametrisation")) {
@@ -388,7 +449,19 @@ std::optional<Bicycle> read_bicycle(const json& j, const std::string& path, Fiel
       }
     }
     where = field_path(path, "parameters");
-    std::visit([&](auto& p) { read_all(j["parameters"], where, p, errors); }, b.params);
+    if (j.contains("front_frame_steer_axis") && b.parametrisation() == Parametrisation::benchmark) {
+      read_with_steer_axis_inertia(j, path, std::get<Params>(b.params), errors);
+    } else {
+      if (j.contains("front_frame_steer_axis"))
+        errors.add(field_path(path, "front_frame_steer_axis"), "sevilla",
+                   "the front frame's steer-axis inertia is an input of the benchmark parametrisation");
+      std::visit([&](auto& p) { read_all(j["parameters"], where, p, errors); }, b.params);
+    }
+  } else if (j.contains("bicycleparameters")) {
+    read_object(j, path, {"bicycleparameters"}, {"name", "std_dev"}, errors);
+    if (j.contains("name") && j["name"].is_string()) b.name = j["name"].get<std::string>();
+    where = field_path(path, "bicycleparameters");
+    read_bicycleparameters(j["bicycleparameters"], where, b, errors);
   } else if (any_parameter_name(j)) {
     // The flat object of the 26 benchmark numbers (the shape BicycleParameters prints).
     where = path;
@@ -396,6 +469,13 @@ std::optional<Bicycle> read_bicycle(const json& j, const std::string& path, Fiel
   } else {
     errors.add(self, json_text(j), kBicycleShapes);
     return std::nullopt;
+  }
+  if (j.contains("std_dev") && b.parametrisation() == Parametrisation::benchmark) {
+    // Standard deviations given beside the numbers (or replacing a preset's or a file's)
+    if (auto s = read_std_dev(j["std_dev"], field_path(path, "std_dev"), errors)) {
+      b.uncertainty = ParamUncertainty{*s, std::nullopt};
+      b.uncertainty_given = true;
+    }
   }
   if (errors.size() != before) return std::nullopt;
   apply_rules(b, path, where, errors);

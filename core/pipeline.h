@@ -40,6 +40,7 @@
 #include <string>
 #include <vector>
 
+#include "core/band_uncertainty.h"
 #include "core/design.h"
 #include "core/result_store.h"
 #include "core/results_json.h"
@@ -112,6 +113,19 @@ std::string accelerations_json(const Design& d, const AccelerationsRequest& a);
 // mean speed beside it.
 simulation::FitResult analyse_fit(const TimeSeries& ts, int order);
 std::string fit_json(const TimeSeries& ts, int order, const Design* d, Workspace& ws);
+// The band with how sure it is (core/band_uncertainty.h, docs/BICYCLEPARAMETERS.md): computed
+// with `options` when given, else first-order when the bicycle's input carried standard
+// deviations (Bicycle::uncertainty_given), else not at all (band_json's answer). Asking for it of
+// a bicycle without standard deviations, or not in the benchmark parametrisation, is a
+// ValidationError on `field`.
+struct BandWithUncertainty {
+  BandResult band;
+  std::optional<BandUncertainty> uncertainty;
+};
+BandWithUncertainty analyse_band_uncertainty(const Design& d, const std::optional<UncertaintyOptions>& options,
+                                             Workspace& ws, const std::string& field = "uncertainty");
+std::string band_json(const Design& d, const std::optional<UncertaintyOptions>& options, Workspace& ws,
+                      const std::string& field = "uncertainty");
 
 // What every serialised result says it was computed with.
 ResultTags tags_of(const Design& d);

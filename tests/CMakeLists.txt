@@ -64,3 +64,8 @@ add_dependencies(turns_server_test bikestab)  # runs the CLI
 bikestab_add_test(simulation_test SOURCES simulation_test.cpp LIBS bikestab::core)
 bikestab_add_test(simulation_api_test SOURCES simulation_api_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
 add_dependencies(simulation_api_test bikestab)  # runs the CLI and `bikestab serve`
+bikestab_add_test(bicycleparameters_test SOURCES bicycleparameters_test.cpp LIBS bikestab::core)
+target_compile_definitions(bicycleparameters_test PRIVATE BIKESTAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  BIKESTAB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+bikestab_add_test(band_uncertainty_test SOURCES band_uncertainty_test.cpp LIBS bikestab::core)
+target_compile_definitions(band_uncertainty_test PRIVATE BIKESTAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
