@@ -1,4 +1,6 @@
 bikestab_embed_json(${CMAKE_CURRENT_BINARY_DIR}/generated/core/presets_data.h ${CMAKE_CURRENT_SOURCE_DIR}/presets)
+include(${CMAKE_CURRENT_SOURCE_DIR}/rider/embed_dataset.cmake)
+bikestab_embed_dataset(${CMAKE_CURRENT_BINARY_DIR}/generated/core/bp_dataset_data.h ${PROJECT_SOURCE_DIR}/data/bicycleparameters)
 
 # The engine version (core/design_key.h): the project version and a hash of core's sources.
 set(gen ${CMAKE_CURRENT_BINARY_DIR}/generated/core)
@@ -28,6 +30,11 @@ add_library(bikestab_core
   conversion.cpp
   error_report.cpp
   files/bp_text.cpp
+  loads/loads.cpp
+  loads/loads_input.cpp
+  rider/yeadon.cpp
+  rider/placement.cpp
+  rider/dataset.cpp
   ${gen}/engine_version_data.h
 )
 add_library(bikestab::core ALIAS bikestab_core)

@@ -1,5 +1,7 @@
 #include "core/input.h"
 
+#include "core/loads/loads_input.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -357,6 +359,14 @@ std::optional<Bicycle> read_bicycle(const json& j, const std::string& path, Fiel
   if (!j.is_object()) {
     errors.add(self, json_text(j), "must be a JSON object");
     return std::nullopt;
+  }
+  if (j.contains("loads") || j.contains("rider")) {  // core/loads/loads_input.h
+    json base = j;
+    base.erase("loads");
+    base.erase("rider");
+    auto b = read_bicycle(base, path, errors);
+    if (!b) return std::nullopt;
+    return loads::read_bicycle_additions(j, path, std::move(*b), errors);
   }
   const std::size_t before = errors.size();
   Bicycle b;

@@ -6,6 +6,7 @@
 
 #include "core/input.h"
 #include "core/presets_data.h"
+#include "core/rider/dataset.h"
 
 namespace bikestab {
 
@@ -22,6 +23,18 @@ const std::vector<Preset>& presets() {
       p.description = j.value("source", j.value("description", std::string()));
       p.bicycle = std::move(*bicycle);
       p.bicycle.name = p.name;
+      out.push_back(std::move(p));
+    }
+    // Every rider+bicycle combination of the BicycleParameters data set (core/rider/dataset.h).
+    std::vector<std::pair<std::string, Bicycle>> bikes;
+    for (const auto& p : out) bikes.emplace_back(p.name, p.bicycle);
+    for (auto& b : rider::rider_presets(bikes)) {
+      if (!check(b).empty()) throw std::logic_error("rider preset " + b.name + " is not a valid bicycle");
+      Preset p;
+      p.name = b.name;
+      p.description = "rider+bicycle combination of the BicycleParameters data set: the Yeadon rider seated on the "
+                      "measured bicycle and lumped into its rear frame (docs/RIDERS.md)";
+      p.bicycle = std::move(b);
       out.push_back(std::move(p));
     }
     std::sort(out.begin(), out.end(), [](const Preset& a, const Preset& b) { return a.name < b.name; });

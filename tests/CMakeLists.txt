@@ -54,3 +54,4 @@ add_dependencies(edge_test bikestab)
 add_subdirectory(proxy)
 # The fuzz targets' corpora replayed (docs/FUZZING.md).
 add_subdirectory(fuzz)
+bikestab_add_test(rider_test SOURCES rider_test.cpp loads_test.cpp LIBS bikestab::core)
