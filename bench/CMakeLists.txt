@@ -12,3 +12,7 @@ target_link_libraries(studies_bench PRIVATE bikestab::studies benchmark::benchma
 set_target_properties(studies_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 bikestab_warnings(studies_bench)
 target_compile_definitions(studies_bench PRIVATE BIKESTAB_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples/studies")
+add_executable(rider_bench rider_bench.cpp)
+target_link_libraries(rider_bench PRIVATE bikestab::core benchmark::benchmark)
+set_target_properties(rider_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+bikestab_warnings(rider_bench)

@@ -5,9 +5,11 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <sstream>
 
 #include "core/input.h"
 #include "core/limits.h"
+#include "core/loads/loads_input.h"
 #include "core/presets.h"
 
 namespace bikestab::cli {
@@ -48,6 +50,16 @@ void add_design_flags(CLI::App& cmd, DesignFlags& f, bool with_model) {
   cmd.add_option("--bike", f.bike, "a preset name (`bikestab presets`) or a bicycle JSON file")
       ->required()
       ->type_name("BIKE");
+  cmd.add_option("--load", f.loads,
+                 "a load fixed to the bicycle, as JSON: {\"body\": \"rear\"|\"front\", \"shape\": "
+                 "\"point\"|\"cuboid\"|\"cylinder\", \"mass\": kg, \"position\": [x, z], ...} (repeatable; docs/RIDERS.md)")
+      ->type_name("JSON");
+  cmd.add_option("--rider", f.rider,
+                 "a Yeadon rider seated on the bicycle: a rider of the BicycleParameters data set (jason, ...) "
+                 "or a <Rider>YeadonMeas.txt file")
+      ->type_name("RIDER");
+  cmd.add_option("--rider-cfg", f.rider_cfg, "the rider's posture, a <Rider><Bike>YeadonCFG.txt file")
+      ->type_name("FILE");
   if (with_model)
     f.model_option = cmd.add_option("--model", f.model,
                                     "closed-form or multibody (default: closed-form for benchmark bicycles, "
@@ -133,8 +145,67 @@ std::optional<Bicycle> read_bike_flag(const std::string& value, FieldErrors& err
   return bike;
 }
 
+namespace {
+
+std::optional<std::string> read_text_flag(const std::string& file, const std::string& flag, FieldErrors& errors) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) {
+    errors.add(flag, json_text(file), "cannot read the file");
+    return std::nullopt;
+  }
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// --load and --rider: the bicycle with them applied (core/loads/loads_input.h), errors on the flags.
+std::optional<Bicycle> apply_addition_flags(const DesignFlags& f, Bicycle bike, FieldErrors& errors) {
+  nlohmann::json add = nlohmann::json::object();
+  const std::size_t before = errors.size();
+  for (std::size_t i = 0; i < f.loads.size(); ++i) {
+    try {
+      add["loads"].push_back(parse_json_text(f.loads[i]));
+    } catch (const std::exception& e) {
+      errors.add(field_index("--load", i), json_text(f.loads[i]), std::string("not a JSON load: ") + e.what());
+    }
+  }
+  if (!f.rider.empty()) {
+    std::error_code ec;
+    if (std::filesystem::exists(f.rider, ec)) {
+      if (auto t = read_text_flag(f.rider, "--rider", errors)) add["rider"]["yeadon_meas"] = *t;
+    } else {
+      add["rider"]["preset"] = f.rider;
+    }
+    if (!f.rider_cfg.empty())
+      if (auto t = read_text_flag(f.rider_cfg, "--rider-cfg", errors)) add["rider"]["yeadon_cfg"] = *t;
+  }
+  if (errors.size() != before) return std::nullopt;
+  FieldErrors sub;
+  auto out = loads::read_bicycle_additions(add, "", std::move(bike), sub);
+  try {
+    sub.throw_if_any();
+  } catch (const ValidationError& e) {
+    for (FieldError err : e.errors()) {
+      if (err.field.starts_with("loads"))
+        err.field = "--load" + err.field.substr(5);
+      else if (err.field.starts_with("rider.yeadon_meas"))
+        err.field = f.rider + err.field.substr(17);
+      else if (err.field.starts_with("rider.yeadon_cfg"))
+        err.field = f.rider_cfg + err.field.substr(16);
+      else if (err.field.starts_with("rider"))
+        err.field = "--rider" + err.field.substr(5);
+      errors.add(err.field, err.value, err.message);
+    }
+    return std::nullopt;
+  }
+  return out;
+}
+
+}  // namespace
+
 std::optional<Design> read_design_flags(const DesignFlags& f, FieldErrors& errors) {
   auto bike = read_bike_flag(f.bike, errors);
+  if (bike && (!f.loads.empty() || !f.rider.empty())) bike = apply_addition_flags(f, std::move(*bike), errors);
   std::optional<Model> model;
   bool model_ok = true;
   if (f.model_option && f.model_option->count() > 0) {

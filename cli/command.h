@@ -55,6 +55,8 @@ struct DesignFlags {
   std::string bike;
   std::string model;
   CLI::Option* model_option = nullptr;  // null when the command has no --model
+  std::vector<std::string> loads;       // --load JSON (core/loads/loads_input.h), repeatable
+  std::string rider, rider_cfg;         // --rider NAME|YeadonMeas.txt, --rider-cfg YeadonCFG.txt
 };
 // --bike BIKE (required) and, when `with_model`, --model M.
 void add_design_flags(CLI::App& cmd, DesignFlags& f, bool with_model = true);

@@ -1,0 +1,42 @@
+// A Yeadon rider seated on a measured bicycle and lumped into its rear frame (core/rider/), the
+// work of BicycleParameters' Bicycle.add_rider(reCalc=True): build the 40 solids from the 95
+// measurements, solve the posture on the bicycle, transform and combine (docs/BENCHMARKS.md).
+#include <benchmark/benchmark.h>
+
+#include "core/files/bp_text.h"
+#include "core/rider/dataset.h"
+
+using namespace bikestab;
+using namespace bikestab::rider;
+
+namespace {
+
+// From the files' text to the 26 parameters with the rider, as add_rider does from its files.
+void BM_RiderOnBicycle(benchmark::State& state) {
+  const std::string meas(*dataset_text("riders/Jason/RawData/JasonYeadonMeas.txt"));
+  const std::string cfg(*dataset_text("riders/Jason/RawData/JasonBrowserYeadonCFG.txt"));
+  const std::string measured(*dataset_text("bicycles/Browser/RawData/BrowserMeasured.txt"));
+  const std::string bench(*dataset_text("bicycles/Browser/Parameters/BrowserBenchmark.txt"));
+  for (auto _ : state) {
+    FieldErrors errors;
+    const auto m = read_measurements(meas, "m");
+    const auto c = read_configuration(cfg, "c");
+    const auto g = read_seat_geometry(files::parse_text_file(measured, "g"), errors);
+    const Params bike = read_benchmark_parameters(files::parse_text_file(bench, "b"), errors);
+    benchmark::DoNotOptimize(rider_on_bicycle(bike, g, m, c, "x"));
+  }
+}
+BENCHMARK(BM_RiderOnBicycle)->Unit(benchmark::kMicrosecond);
+
+// The model alone: the solids, the posture solve and the lumping.
+void BM_RiderPlacementOnly(benchmark::State& state) {
+  const auto r = dataset_rider("jason");
+  const auto b = dataset_bicycle("browser");
+  const auto c = read_configuration(*dataset_text("riders/Jason/RawData/JasonBrowserYeadonCFG.txt"), "c");
+  for (auto _ : state) benchmark::DoNotOptimize(rider_on_bicycle(*b->benchmark, b->geometry, r->measurements, c, "x"));
+}
+BENCHMARK(BM_RiderPlacementOnly)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
