@@ -84,31 +84,50 @@ PlacedRider place_rider(const Human& human, const Configuration& cfg, const Seat
       g.LhbF * std::sin(45 * kDeg), -g.LhbR * std::cos(30 * kDeg), g.LhbR * std::sin(30 * kDeg);
   Vec r = residual(u);
   bool converged = false;
-  for (int it = 0; it < 200 && !converged; ++it) {
-    Eigen::Matrix<double, 10, 10> J;
-    for (Eigen::Index k = 0; k < 10; ++k) {
-      const double h = 1e-7 * std::max(1.0, std::abs(u[k]));
-      Vec up = u, um = u;
+  Eigen::Matrix<double, 10, 10> J;
+  bool fresh = false;  // J from differences at the current u (else a Broyden update)
+  auto differences = [&] {
+    for (Eigen::Index k = 0; k < 10; ++k) {  // forward differences (the root does not depend on J)
+      const double h = 1e-8 * std::max(1.0, std::abs(u[k]));
+      Vec up = u;
       up[k] += h;
-      um[k] -= h;
-      J.col(k) = (residual(up) - residual(um)) / (2 * h);
+      J.col(k) = (residual(up) - r) / h;
     }
-    Vec step = J.fullPivLu().solve(r);
-    if (!step.allFinite()) break;
+    fresh = true;
+  };
+  differences();
+  for (int it = 0; it < 200 && !converged; ++it) {
+    Vec step = J.partialPivLu().solve(r);
+    if (!step.allFinite()) {
+      if (fresh) break;
+      differences();
+      continue;
+    }
     // Damped: at most 0.2 (rad or m) a component, halved until the residual decreases, so
     // that the solve stays on the branch of postures it starts in (the arm has several).
     const double biggest = step.lpNorm<Eigen::Infinity>();
     if (biggest > 0.2) step *= 0.2 / biggest;
     Vec next = u - step;
     Vec rn = residual(next);
-    for (int halvings = 0; halvings < 30 && !(rn.norm() < r.norm()) && r.norm() > 1e-13; ++halvings) {
-      step *= 0.5;
-      next = u - step;
-      rn = residual(next);
+    if (!(rn.norm() < r.norm()) && r.norm() > 1e-13) {
+      if (!fresh) {  // a poor secant model: differences again, from the same point
+        differences();
+        continue;
+      }
+      for (int halvings = 0; halvings < 30 && !(rn.norm() < r.norm()); ++halvings) {
+        step *= 0.5;
+        next = u - step;
+        rn = residual(next);
+      }
     }
+    // Broyden's update of J along the step taken (s = next - u = -step)
+    const Vec ds = -step, dr = rn - r;
+    if (ds.squaredNorm() > 0) J += (dr - J * ds) * ds.transpose() / ds.squaredNorm();
+    fresh = false;
     u = next;
     r = rn;
-    converged = step.lpNorm<Eigen::Infinity>() < 1e-14 * std::max(1.0, u.lpNorm<Eigen::Infinity>());
+    converged = step.lpNorm<Eigen::Infinity>() < 1e-14 * std::max(1.0, u.lpNorm<Eigen::Infinity>()) ||
+                r.lpNorm<Eigen::Infinity>() < 1e-15;
   }
   const std::string handlebar = "the rider cannot reach the handlebars from the seat: no posture puts the heels on the "
                                 "bottom bracket and the hands on the grips (LhbR, LhbF, whb) with the arms and legs of "

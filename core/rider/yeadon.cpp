@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <numbers>
+#include <unordered_map>
 #include <vector>
 
 namespace bikestab::rider {
@@ -223,9 +224,14 @@ const std::array<AngleRange, 21> kConfigurationRanges = {{{-kPi, kPi},
                                                           {0, kPi}}};
 
 std::optional<std::size_t> measurement_index(std::string_view name) {
-  for (std::size_t i = 0; i < kMeasurementNames.size(); ++i)
-    if (kMeasurementNames[i] == name) return i;
-  return std::nullopt;
+  static const std::unordered_map<std::string_view, std::size_t> index = [] {
+    std::unordered_map<std::string_view, std::size_t> m;
+    for (std::size_t i = 0; i < kMeasurementNames.size(); ++i) m.emplace(kMeasurementNames[i], i);
+    return m;
+  }();
+  const auto it = index.find(name);
+  if (it == index.end()) return std::nullopt;
+  return it->second;
 }
 
 std::optional<std::size_t> configuration_index(std::string_view name) {
@@ -334,10 +340,14 @@ Human::Human(const Measurements& m, DensitySet densities, bool symmetric, Yeadon
     }
   }
   build(1.0);
-  if (m.total_mass > 0) {
+  if (m.total_mass > 0) {  // every density scaled by one factor: masses and moments with it
     double total = 0;
     for (const auto& s : solids_) total += s.mass;
-    build(m.total_mass / total);
+    scale_ = m.total_mass / total;
+    for (auto& s : solids_) {
+      s.mass *= scale_;
+      s.moments *= scale_;
+    }
   }
 }
 
@@ -376,8 +386,8 @@ void Human::build(double scale) {
   // distal end) to level i. The package builds both arms from the left arm's stadia (the same
   // when symmetric).
   auto arm = [&](char side, int first, char stadia) {
-    auto L = [&](const std::string& n) { return M(std::string("L") + side + n); };
-    auto S = [&](const std::string& n) { return M(std::string("L") + stadia + n); };
+    auto L = [&](const char* n) { const char k[] = {'L', side, n[0], n[1]}; return M(std::string_view(k, 4)); };
+    auto S = [&](const char* n) { const char k[] = {'L', stadia, n[0], n[1]}; return M(std::string_view(k, 4)); };
     std::array<Stadium, 8> st = {from_perimeter(S("0p")),
                                  from_perimeter(S("1p")),
                                  from_perimeter(S("2p")),
@@ -397,7 +407,7 @@ void Human::build(double scale) {
 
   // Legs: levels 0 (hip) ... 9 (toe nails).
   auto leg = [&](char side, int first) {
-    auto L = [&](const std::string& n) { return M(std::string("L") + side + n); };
+    auto L = [&](const char* n) { const char k[] = {'L', side, n[0], n[1]}; return M(std::string_view(k, 4)); };
     std::array<Stadium, 10> st = {circle(0.5 * std::sqrt(std::abs(Ls[0].r * Ls[0].width))),
                                   from_perimeter(L("1p")),
                                   from_perimeter(L("2p")),
@@ -525,9 +535,44 @@ loads::RigidBody Human::body(const Configuration& cfg) const {
   return out;
 }
 
+namespace {
+
+// Rx(a) Ry(b) Rz(c) from sines and cosines (the placement's solve evaluates it often).
+Eigen::Matrix3d euler123_fast(double a, double b, double c) {
+  const double ca = std::cos(a), sa = std::sin(a), cb = std::cos(b), sb = std::sin(b), cc = std::cos(c),
+               sc = std::sin(c);
+  Eigen::Matrix3d R;
+  R << cb * cc, -cb * sc, sb, sa * sb * cc + ca * sc, -sa * sb * sc + ca * cc, -sa * cb, -ca * sb * cc + sa * sc,
+      ca * sb * sc + sa * cc, ca * cb;
+  return R;
+}
+
+}  // namespace
+
+// The chains pelvis-thorax-chest-left arm and pelvis-left leg only (the same positions as
+// pose_of, without the other solids).
 Human::Landmarks Human::landmarks(const Configuration& cfg) const {
-  const Pose p = pose_of(solids_, shoulder_width_, hip_width_, cfg);
-  return {p.left_heel, p.left_hand, p.left_elbow_axis};
+  const auto& a = cfg.angles;
+  auto h = [&](int lo, int hi) {
+    double sum = 0;
+    for (int i = lo; i < hi; ++i) sum += solids_[static_cast<std::size_t>(i)].height;
+    return sum;
+  };
+  const Eigen::Matrix3d RP = euler123_fast(a[0], a[1], a[2]);
+  const Eigen::Matrix3d RT = RP * euler123_fast(a[3], a[4], 0);
+  const Eigen::Matrix3d RC = RT * euler123_fast(a[6], 0, a[5]);
+  const Eigen::Vector3d chest = RP.col(2) * h(0, 2) + RT.col(2) * h(2, 3);
+  const Eigen::Vector3d shoulder = chest + RC * Eigen::Vector3d(shoulder_width_ / 2, 0, solids_[3].height);
+  const Eigen::Matrix3d RA1 = RC * euler123_fast(a[7], a[8], a[9]);
+  const Eigen::Vector3d elbow = shoulder - RA1.col(2) * h(kA, kA + 2);
+  const Eigen::Matrix3d RA2 = RA1 * euler123_fast(a[13], 0, 0);
+  const Eigen::Vector3d hand = elbow - RA2.col(2) * h(kA + 2, kA + 5);
+  const Eigen::Vector3d hip = RP * Eigen::Vector3d(hip_width_ / 2, 0, 0);
+  const Eigen::Matrix3d RJ1 = RP * euler123_fast(a[15], a[16], 0);
+  const Eigen::Vector3d knee = hip - RJ1.col(2) * h(kJ, kJ + 3);
+  const Eigen::Matrix3d RJ2 = RJ1 * euler123_fast(a[19], 0, 0);
+  const Eigen::Vector3d heel = knee - RJ2.col(2) * h(kJ + 3, kJ + 6);
+  return {heel, hand, RA1.col(0)};
 }
 
 }  // namespace bikestab::rider
