@@ -260,3 +260,35 @@ TEST(Cli, BicycleFilesThroughTheBoundary) {
 
 }  // namespace
 }  // namespace bikestab
+
+namespace bikestab {
+namespace {
+
+// --rider and --load (core/loads/loads_input.h): the same numbers as the bicycle JSON with
+// "rider" and "loads", and the preset of the combination; errors on the flag, a bad rider file
+// by its file name and line.
+TEST(Cli, RiderAndLoadFlags) {
+  const auto preset = nlohmann::json::parse(run("band --bike rigid+jason --json").out);
+  const auto flags = nlohmann::json::parse(run("band --bike rigid --rider jason --json").out);
+  EXPECT_EQ(flags["weave_speed"], preset["weave_speed"]);
+  EXPECT_EQ(flags["capsize_speed"], preset["capsize_speed"]);
+  const std::string load = R"('{"body": "rear", "shape": "point", "mass": 12, "position": [-0.2, -0.8]}')";
+  const std::string path = testing::TempDir() + "/loaded_bike.json";
+  std::ofstream(path) << R"({"preset": "rigid", "rider": {"preset": "jason"}, "loads": [)"
+                      << R"({"body": "rear", "shape": "point", "mass": 12, "position": [-0.2, -0.8]}]})";
+  const auto a = nlohmann::json::parse(run("band --bike rigid --rider jason --load " + load + " --json").out);
+  const auto b = nlohmann::json::parse(run("band --bike " + path + " --json").out);
+  EXPECT_EQ(a["weave_speed"], b["weave_speed"]);
+  EXPECT_NE(a["weave_speed"], preset["weave_speed"]);
+  CliRun r = run(R"(band --bike benchmark --load '{"body": "rear", "shape": "point", "mass": -1, "position": [0, -1]}')", true);
+  EXPECT_EQ(r.status, 3);
+  EXPECT_NE(r.out.find("--load[0].mass = -1: must be >= 0"), std::string::npos) << r.out;
+  const std::string meas = testing::TempDir() + "/BadYeadonMeas.txt";
+  std::ofstream(meas) << "measurementconversionfactor: 0.01\nLs1L 17.6\n";
+  r = run("band --bike rigid --rider " + meas, true);
+  EXPECT_EQ(r.status, 3);
+  EXPECT_NE(r.out.find(meas + ":2 = Ls1L 17.6: malformed line"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace bikestab

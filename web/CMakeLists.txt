@@ -64,7 +64,7 @@ add_custom_target(bikestab_web ALL DEPENDS ${outputs})
 if(BIKESTAB_BUILD_TESTS)
   # Browser tests: headless Debian chromium driven by playwright-core, each against a real
   # `bikestab serve` on a free loopback port with a temporary database.
-  set(web_tests benchmark_band edit_trail invalid_input narrow_band compare_export study)
+  set(web_tests benchmark_band edit_trail invalid_input narrow_band compare_export study loads)
   foreach(t IN LISTS web_tests)
     add_test(NAME web_${t} COMMAND ${BIKESTAB_NODE} ${CMAKE_SOURCE_DIR}/tests/web/${t}.test.mjs)
     set_tests_properties(web_${t} PROPERTIES

@@ -8,6 +8,7 @@ import { EigenPlots } from './plots.js';
 import { drawSideView } from './sideview.js';
 import { sweepCsv, download, slug } from './export.js';
 import { Studies } from './studies.js';
+import { Loads } from './loads.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -28,6 +29,7 @@ const state = {
 
 let plots = null;
 let studies = null;
+let loads = null;  // the list of loads on the bicycle (loads.js)
 let debounce = null;
 
 // ---- the bicycle ----
@@ -35,6 +37,8 @@ let debounce = null;
 function currentBicycle(params = state.params, parametrisation = state.parametrisation) {
   const b = { parameters: { ...params } };
   if (parametrisation !== 'benchmark') b.parametrisation = parametrisation;
+  const l = loads && parametrisation === 'benchmark' ? loads.json() : undefined;
+  if (l) b.loads = l;
   return b;
 }
 
@@ -119,6 +123,7 @@ function clearServerErrors() {
   $('speeds-error').textContent = '';
   for (const id of ['speed-from', 'speed-to', 'speed-step']) $(id).classList.remove('invalid');
   $('app-error').hidden = true;
+  if (loads) loads.showErrors([]);
 }
 
 function onParamInput(e) {
@@ -217,7 +222,9 @@ function showRequestError(e) {
   clearServerErrors();
   setStale(true);
   const general = [];
+  if (loads) loads.showErrors(e.errors);
   for (const err of e.errors) {
+    if (/^bicycle\.loads/.test(err.field || '')) continue;  // shown beside the load
     const name = paramOfError(err.field);
     const text = `${err.message} (got ${err.value})`;
     if (name && setFieldError(name, text)) continue;
@@ -521,6 +528,7 @@ async function start() {
     cmp.append(new Option(`preset ${p.name}`, `preset:${p.name}`));
   }
   await loadPreset(state.presets.some((p) => p.name === 'benchmark') ? 'benchmark' : state.presets[0].name);
+  loads = new Loads($('loads'), () => scheduleAnalyse(300));
   studies.init();  // after the first bicycle: the default bounds are taken from it
 }
 
