@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <initializer_list>
 
 #include "core/bp_dataset_data.h"
 
@@ -12,6 +13,12 @@ namespace {
 std::string lower(std::string_view s) {
   std::string out(s);
   for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+std::string join(std::initializer_list<std::string_view> parts) {
+  std::string out;
+  for (auto p : parts) out.append(p);
   return out;
 }
 
@@ -70,7 +77,7 @@ Params read_benchmark_parameters(const files::TextFile& f, FieldErrors& errors) 
 std::vector<std::string> dataset_riders() {
   std::vector<std::string> out;
   for (const auto& r : folders("riders/"))
-    if (dataset_text("riders/" + r + "/RawData/" + r + "YeadonMeas.txt")) out.push_back(r);
+    if (dataset_text(join({"riders/", r, "/RawData/", r, "YeadonMeas.txt"}))) out.push_back(r);
   return out;
 }
 
@@ -79,7 +86,7 @@ std::optional<DatasetRider> dataset_rider(std::string_view name) {
   if (!r) return std::nullopt;
   DatasetRider out;
   out.name = *r;
-  const std::string dir = "riders/" + *r + "/RawData/";
+  const std::string dir = join({"riders/", *r, "/RawData/"});
   out.meas_file = dir + *r + "YeadonMeas.txt";
   const auto text = dataset_text(out.meas_file);
   if (!text) return std::nullopt;
@@ -100,14 +107,14 @@ std::optional<DatasetBicycle> dataset_bicycle(std::string_view name) {
   if (!b) return std::nullopt;
   DatasetBicycle out;
   out.name = *b;
-  out.measured_file = "bicycles/" + *b + "/RawData/" + *b + "Measured.txt";
+  out.measured_file = join({"bicycles/", *b, "/RawData/", *b, "Measured.txt"});
   const auto measured = dataset_text(out.measured_file);
   if (!measured) return std::nullopt;
   const auto m = files::parse_text_file(*measured, out.measured_file);
   FieldErrors errors;
   out.geometry = read_seat_geometry(m, errors);
   out.handlebar_field = m.field("LhbF");
-  const std::string bench_file = "bicycles/" + *b + "/Parameters/" + *b + "Benchmark.txt";
+  const std::string bench_file = join({"bicycles/", *b, "/Parameters/", *b, "Benchmark.txt"});
   if (const auto bench = dataset_text(bench_file))
     out.benchmark = read_benchmark_parameters(files::parse_text_file(*bench, bench_file), errors);
   errors.throw_if_any();
@@ -121,7 +128,7 @@ std::vector<RiderCombination> dataset_combinations() {
     if (!rider) continue;
     for (const auto& [bike, cfg] : rider->cfg_files) {
       const auto b = folder("bicycles/", bike);
-      if (!b || !dataset_text("bicycles/" + *b + "/RawData/" + *b + "Measured.txt")) continue;
+      if (!b || !dataset_text(join({"bicycles/", *b, "/RawData/", *b, "Measured.txt"}))) continue;
       out.push_back({*b, r, lower(*b) + "+" + lower(r)});
     }
   }
