@@ -25,3 +25,7 @@ target_link_libraries(bicycleparameters_bench PRIVATE bikestab::core benchmark::
 set_target_properties(bicycleparameters_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 bikestab_warnings(bicycleparameters_bench)
 target_compile_definitions(bicycleparameters_bench PRIVATE BIKESTAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+add_executable(rider_bench rider_bench.cpp)
+target_link_libraries(rider_bench PRIVATE bikestab::core benchmark::benchmark)
+set_target_properties(rider_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+bikestab_warnings(rider_bench)

@@ -11,6 +11,7 @@ import { Studies } from './studies.js';
 import { TurnsPanel } from './turns.js';
 import { Simulation } from './simulation.js';
 import { readBicycleParametersFile, importErrorText } from './bicycleparameters.js';
+import { Loads } from './loads.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -32,6 +33,7 @@ const state = {
 let plots = null;
 let studies = null;
 let turns = null;  // the steady-turns panel (web/js/turns.js)
+let loads = null;  // the list of loads on the bicycle (loads.js)
 let debounce = null;
 
 // ---- the bicycle ----
@@ -41,6 +43,8 @@ function currentBicycle(params = state.params, parametrisation = state.parametri
   if (parametrisation !== 'benchmark') b.parametrisation = parametrisation;
   // the standard deviations of an imported BicycleParameters file: the band says how sure it is
   else if (state.stdDev && params === state.params) b.std_dev = { ...state.stdDev };
+  const l = loads && parametrisation === 'benchmark' ? loads.json() : undefined;
+  if (l) b.loads = l;
   return b;
 }
 
@@ -125,6 +129,7 @@ function clearServerErrors() {
   $('speeds-error').textContent = '';
   for (const id of ['speed-from', 'speed-to', 'speed-step']) $(id).classList.remove('invalid');
   $('app-error').hidden = true;
+  if (loads) loads.showErrors([]);
 }
 
 function onParamInput(e) {
@@ -224,7 +229,9 @@ function showRequestError(e) {
   clearServerErrors();
   setStale(true);
   const general = [];
+  if (loads) loads.showErrors(e.errors);
   for (const err of e.errors) {
+    if (/^bicycle\.loads/.test(err.field || '')) continue;  // shown beside the load
     const name = paramOfError(err.field);
     const text = `${err.message} (got ${err.value})`;
     if (name && setFieldError(name, text)) continue;
@@ -548,6 +555,7 @@ async function start() {
     cmp.append(new Option(`preset ${p.name}`, `preset:${p.name}`));
   }
   await loadPreset(state.presets.some((p) => p.name === 'benchmark') ? 'benchmark' : state.presets[0].name);
+  loads = new Loads($('loads'), () => scheduleAnalyse(300));
   studies.init();  // after the first bicycle: the default bounds are taken from it
 }
 
