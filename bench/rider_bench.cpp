@@ -3,6 +3,7 @@
 // measurements, solve the posture on the bicycle, transform and combine (docs/BENCHMARKS.md).
 #include <benchmark/benchmark.h>
 
+#include "core/files/bp_bicycle.h"
 #include "core/files/bp_text.h"
 #include "core/rider/dataset.h"
 
@@ -22,7 +23,7 @@ void BM_RiderOnBicycle(benchmark::State& state) {
     const auto m = read_measurements(meas, "m");
     const auto c = read_configuration(cfg, "c");
     const auto g = read_seat_geometry(files::parse_text_file(measured, "g"), errors);
-    const Params bike = read_benchmark_parameters(files::parse_text_file(bench, "b"), errors);
+    const Params bike = files::read_benchmark_txt(bench, "b").value;
     benchmark::DoNotOptimize(rider_on_bicycle(bike, g, m, c, "x"));
   }
 }

@@ -26,9 +26,7 @@ const std::vector<Preset>& presets() {
       out.push_back(std::move(p));
     }
     // Every rider+bicycle combination of the BicycleParameters data set (core/rider/dataset.h).
-    std::vector<std::pair<std::string, Bicycle>> bikes;
-    for (const auto& p : out) bikes.emplace_back(p.name, p.bicycle);
-    for (auto& b : rider::rider_presets(bikes)) {
+    for (auto& b : rider::rider_presets()) {
       if (!check(b).empty()) throw std::logic_error("rider preset " + b.name + " is not a valid bicycle");
       Preset p;
       p.name = b.name;

@@ -206,7 +206,9 @@ Evaluation DesignEvaluator::operator()(const Params& p) {
     e.errors = std::move(errors);
     return e;
   }
-  const bool with_turns = spec_.kind == Kind::optimise && spec_.optimise.objective == Objective::max_stable_lean;
+  // The maps of steady turns only when the objective asks for them (~0.3 s a design).
+  const Objective objective = spec_.kind == Kind::sample ? spec_.sample.objective : spec_.optimise.objective;
+  const bool with_turns = spec_.kind != Kind::sweep && objective == Objective::max_stable_lean;
   Evaluation e = evaluate_checked_design(spec_.design(p), spec_.speed_range, ws_, with_turns);
   counts.hits = ws_.counts.hits;
   counts.misses = ws_.counts.misses;

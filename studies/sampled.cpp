@@ -39,14 +39,23 @@ Evaluation evaluation_from_json(const json& j) {
   e.weave_speed = optional_number(j, "weave_speed");
   e.capsize_speed = optional_number(j, "capsize_speed");
   e.margin = optional_number(j, "margin");
+  e.max_stable_lean = optional_number(j, "max_stable_lean_deg");
   return e;
 }
 
-// The three objectives of one evaluation, in their own sense (score()'s definitions).
+// The objectives of one evaluation, in their own sense (score()'s definitions).
 std::optional<double> objective_value(const Evaluation& e, Objective o, const SpeedRange& range) {
   OptimiseSpec os;
   os.objective = o;
   return score(e, os, range).objective;
+}
+
+// The objectives a sample's summary describes: the three of the upright band, and the largest
+// stable lean when it is the sample's objective (only then are the maps of steady turns computed).
+std::vector<Objective> reported_objectives(const StudySpec& spec) {
+  std::vector<Objective> out = {Objective::stable_range, Objective::weave_speed, Objective::capsize_speed};
+  if (spec.sample.objective == Objective::max_stable_lean) out.push_back(Objective::max_stable_lean);
+  return out;
 }
 
 double rank_key(Objective o, double value) {
@@ -175,7 +184,7 @@ void ItemsAccumulator::add(const json& item) {
     if (!e.realisable) return;
     ++realisable_;
     std::optional<double> key;
-    for (const Objective o : {Objective::stable_range, Objective::weave_speed, Objective::capsize_speed}) {
+    for (const Objective o : reported_objectives(spec_)) {
       const auto v = objective_value(e, o, spec_.speed_range);
       if (v) values_[static_cast<int>(o)].push_back(*v);
       if (v && o == spec_.sample.objective) key = rank_key(o, *v);
@@ -205,7 +214,7 @@ void ItemsAccumulator::add(const json& item) {
 json ItemsAccumulator::finish() const {
   if (spec_.kind == Kind::sample) {
     json objectives = json::object();
-    for (const Objective o : {Objective::stable_range, Objective::weave_speed, Objective::capsize_speed})
+    for (const Objective o : reported_objectives(spec_))
       objectives[objective_name(o)] = describe_values(values_[static_cast<int>(o)]);
     json best = json::array();
     for (const auto& r : best_) best.push_back(r.point);

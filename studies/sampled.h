@@ -60,7 +60,7 @@ class ItemsAccumulator {
   std::int64_t items_ = 0;
   // sample
   std::int64_t realisable_ = 0, self_stable_ = 0;
-  std::vector<double> values_[3];  // by Objective
+  std::vector<double> values_[4];  // by Objective
   struct Ranked {
     double key;  // larger is better
     std::int64_t item;

@@ -128,15 +128,16 @@ TEST(RiderOnBicycle, EveryCombinationEqualsBicycleParametersAddRider) {
     const auto b = dataset_bicycle(bike);
     const auto r = dataset_rider(rider);
     ASSERT_TRUE(b && r);
-    Params own;
-    if (b->benchmark) {
-      own = *b->benchmark;
-    } else {  // Measured.txt only: BicycleParameters' computed parameters (14a computes them)
-      for (std::size_t i = 0; i < Params::kCount; ++i) own[i] = c["bicycle_parameters"][kParamNames[i]];
-    }
+    ASSERT_TRUE(b->benchmark);
+    const Params own = *b->benchmark;
+    // A Benchmark.txt is read as printed; a bicycle with only a Measured.txt (Gyro, Rigidcl,
+    // Stratos) is computed by core/files/bp_bicycle.h, to 1e-9 of BicycleParameters' own
+    // computation (tests/bicycleparameters_test.cpp).
+    const bool printed = dataset_text("bicycles/" + bike + "/Parameters/" + bike + "Benchmark.txt").has_value();
+    const double tol = printed ? 1e-12 : 1e-9;
     for (std::size_t i = 0; i < Params::kCount; ++i)
       ASSERT_NEAR(own[i], c["bicycle_parameters"][kParamNames[i]].get<double>(),
-                  1e-12 * std::abs(c["bicycle_parameters"][kParamNames[i]].get<double>()))
+                  tol * std::abs(c["bicycle_parameters"][kParamNames[i]].get<double>()))
           << kParamNames[i];
     std::string cfg_path;
     for (const auto& [bk, path] : r->cfg_files)

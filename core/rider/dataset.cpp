@@ -1,5 +1,7 @@
 #include "core/rider/dataset.h"
 
+#include "core/files/bp_bicycle.h"
+
 #include <algorithm>
 #include <cctype>
 #include <initializer_list>
@@ -55,25 +57,6 @@ std::optional<std::string_view> dataset_text(std::string_view path) {
   return std::nullopt;
 }
 
-Params read_benchmark_parameters(const files::TextFile& f, FieldErrors& errors) {
-  Params p;
-  for (std::size_t i = 0; i < Params::kCount; ++i) {
-    const auto name = kParamNames[i];
-    const files::TextEntry* e = f.find(name);
-    if (!e && name == "lam") e = f.find("lambda");
-    if (!e) {
-      errors.add(f.field(name), "missing", "required benchmark parameter");
-      continue;
-    }
-    if (e->values.size() != 1) {
-      errors.add(f.field(name), "a list", "must be a single number");
-      continue;
-    }
-    p[i] = e->values[0].value;
-  }
-  return p;
-}
-
 std::vector<std::string> dataset_riders() {
   std::vector<std::string> out;
   for (const auto& r : folders("riders/"))
@@ -114,10 +97,15 @@ std::optional<DatasetBicycle> dataset_bicycle(std::string_view name) {
   FieldErrors errors;
   out.geometry = read_seat_geometry(m, errors);
   out.handlebar_field = m.field("LhbF");
+  errors.throw_if_any();
+  // As BicycleParameters does: its Benchmark.txt when it has one, else computed from Measured.txt;
+  // the file's values as they are (not `realised`: the pitch inertias do not enter the rider's
+  // placement, and add_rider sums the file's numbers).
   const std::string bench_file = join({"bicycles/", *b, "/Parameters/", *b, "Benchmark.txt"});
   if (const auto bench = dataset_text(bench_file))
-    out.benchmark = read_benchmark_parameters(files::parse_text_file(*bench, bench_file), errors);
-  errors.throw_if_any();
+    out.benchmark = files::read_benchmark_txt(*bench, bench_file).value;
+  else
+    out.benchmark = files::read_measured_txt(*measured, out.measured_file).value;
   return out;
 }
 
@@ -142,16 +130,12 @@ Params rider_on_bicycle(const Params& bicycle, const SeatGeometry& geometry, con
   return add_rider(bicycle, place_rider(human, cfg, geometry, bicycle, where));
 }
 
-std::vector<Bicycle> rider_presets(const std::vector<std::pair<std::string, Bicycle>>& bicycle_presets) {
+std::vector<Bicycle> rider_presets() {
   std::vector<Bicycle> out;
   for (const auto& c : dataset_combinations()) {
     const auto bike = dataset_bicycle(c.bicycle);
     const auto rider = dataset_rider(c.rider);
-    std::optional<Params> params = bike->benchmark;
-    if (!params)
-      for (const auto& [name, b] : bicycle_presets)
-        if (name == lower(c.bicycle) && b.benchmark()) params = *b.benchmark();
-    if (!params) continue;  // neither a Benchmark.txt nor a preset: needs Measured.txt's computation
+    const std::optional<Params> params = bike->benchmark;
     std::string cfg_path;
     for (const auto& [b, path] : rider->cfg_files)
       if (lower(b) == lower(c.bicycle)) cfg_path = path;

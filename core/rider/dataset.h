@@ -19,11 +19,6 @@ namespace bikestab::rider {
 // JasonYeadonMeas.txt"); nullopt when it is not there.
 std::optional<std::string_view> dataset_text(std::string_view path);
 
-// The 26 benchmark parameters of a `name = value+/-std` file (<Name>Benchmark.txt), values only:
-// a minimal reader (core/files/ has the full one with the standard deviations); every missing
-// parameter is an error naming the file.
-Params read_benchmark_parameters(const files::TextFile& f, FieldErrors& errors);
-
 // A rider of the data set by name, case-insensitive ("jason"): its measurements file.
 struct DatasetRider {
   std::string name;       // "Jason"
@@ -35,7 +30,7 @@ std::vector<std::string> dataset_riders();  // every rider with a YeadonMeas.txt
 std::optional<DatasetRider> dataset_rider(std::string_view name);
 
 // A measured bicycle of the data set by name, case-insensitive ("browser"): its seat geometry
-// (Measured.txt) and, when it has a Benchmark.txt, its parameters.
+// (Measured.txt) and its parameters (its Benchmark.txt, else computed from its Measured.txt).
 struct DatasetBicycle {
   std::string name;  // "Browser"
   std::string measured_file;
@@ -57,8 +52,7 @@ Params rider_on_bicycle(const Params& bicycle, const SeatGeometry& geometry, con
                         const Configuration& cfg, const std::string& where,
                         YeadonVariant variant = YeadonVariant::package);
 
-// The presets of every combination (bicycle parameters: its Benchmark.txt, else the preset of
-// the bicycle, which holds the values BicycleParameters computes from its Measured.txt).
-std::vector<Bicycle> rider_presets(const std::vector<std::pair<std::string, Bicycle>>& bicycle_presets);
+// The presets of every combination (the bicycle's parameters as dataset_bicycle gives them).
+std::vector<Bicycle> rider_presets();
 
 }  // namespace bikestab::rider
