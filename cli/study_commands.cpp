@@ -291,10 +291,17 @@ json shard_json(const std::string& path, const store::ShardHeader& h, std::int64
           {"updated", h.updated}};
 }
 
+// What a shard's items are, from its spec's kind.
+std::string items_noun(const std::string& spec) {
+  const json j = json::parse(spec, nullptr, false);
+  const std::string kind = j.is_object() && j.contains("kind") && j["kind"].is_string() ? j["kind"].get<std::string>() : "";
+  return kind == "sample" ? "designs" : kind == "multistart" ? "runs" : "grid points";
+}
+
 std::string shard_line(const std::string& path, const store::ShardHeader& h, std::int64_t done) {
   const std::int64_t total = h.end - h.first;
-  return "shard " + std::to_string(h.shard) + "/" + std::to_string(h.shards) + " of spec " + h.spec_hash +
-         ": grid points [" + std::to_string(h.first) + ", " + std::to_string(h.end) + "), " + std::to_string(done) +
+  return "shard " + std::to_string(h.shard) + "/" + std::to_string(h.shards) + " of spec " + h.spec_hash + ": " +
+         items_noun(h.spec) + " [" + std::to_string(h.first) + ", " + std::to_string(h.end) + "), " + std::to_string(done) +
          "/" + std::to_string(total) +
          (done == total ? " (complete)"
                         : " (" + fmt("%.0f", 100.0 * static_cast<double>(done) / static_cast<double>(total)) + "%)") +
@@ -386,9 +393,11 @@ int study_status(const StudyOptions& a) {
   json list = json::array();
   std::int64_t done = 0, total = 0;
   std::optional<std::int64_t> shards;
+  std::string noun = "grid points";
   for (const auto& f : a.files) {
     try {
       const studies::ShardStatus s = studies::shard_status(f);
+      noun = items_noun(s.header.spec);
       list.push_back(shard_json(f, s.header, s.done));
       if (!a.out.json) std::cout << shard_line(f, s.header, s.done) << "\n";
       done += s.done;
@@ -401,7 +410,7 @@ int study_status(const StudyOptions& a) {
   if (a.out.json) {
     print_json(json{{"shards", list}, {"progress", {{"done", done}, {"total", total}}}, {"errors", problems}});
   } else {
-    std::cout << "overall: " << done << "/" << total << " grid points in " << list.size() << " of "
+    std::cout << "overall: " << done << "/" << total << " " << noun << " in " << list.size() << " of "
               << (shards ? std::to_string(*shards) : std::string("?")) << " shards\n";
     for (const auto& p : problems) std::cerr << "bikestab study status: " << p << "\n";
   }
