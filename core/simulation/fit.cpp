@@ -69,6 +69,7 @@ std::vector<std::complex<double>> pencil(const MatrixXd& Y, double dt, int order
   const MatrixXd A = V1.completeOrthogonalDecomposition().solve(V2);
   const Eigen::EigenSolver<MatrixXd> es(A);
   std::vector<std::complex<double>> s;
+  s.reserve(static_cast<std::size_t>(order));
   for (int k = 0; k < order; ++k) s.push_back(std::log(es.eigenvalues()(k)) / dt);
   return s;
 }
