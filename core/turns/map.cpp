@@ -1,8 +1,10 @@
 #include "core/turns/map.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 #include "core/multibody/equilibrium.h"
 #include "core/stability.h"

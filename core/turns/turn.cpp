@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <limits>
+#include <numbers>
 #include <unsupported/Eigen/AutoDiff>
 
 #include "core/multibody/dynamics.h"
@@ -196,7 +198,9 @@ Turn make_turn(const Whipple& m, const Pass& p, double lean_mb, double steer_mb,
   return t;
 }
 
-double upright_pitch(const Whipple& m) { return equilibrium_pitch(m); }
+double upright_pitch(const Whipple& m) {
+  return equilibrium_pitch(m);
+}
 
 }  // namespace
 

@@ -378,6 +378,26 @@ describe('OpenAPI contract of bikestab serve', { concurrency: false }, () => {
     await commonPostFailures('/api/v1/matrices', { bicycle: { preset: 'benchmark' } });
   });
 
+  it('POST /api/v1/turn and POST /api/v1/turn-map (steady turns, docs/TURNS.md)', async () => {
+    const t = await call('post', '/api/v1/turn', { json: { bicycle: { preset: 'benchmark' }, speed: 5, lean_deg: 10 }, expect: 200 });
+    assert.equal(t.data.free_rolling.eigenvalues.length, 4);
+    await call('post', '/api/v1/turn', { json: { bicycle: { preset: 'benchmark' }, speed: 5, radius: -20 }, expect: 200 });
+    await call('post', '/api/v1/turn', { json: { bicycle: { preset: 'sevilla-thesis' }, lean_deg: 4, hands_free: true }, expect: 200 });
+    const none = await call('post', '/api/v1/turn', { json: { bicycle: { preset: 'benchmark' }, speed: 0.3, lean_deg: 59 }, expect: 422 });
+    assert.equal(none.data.errors[0].field, 'lean_deg');
+    await call('post', '/api/v1/turn', { json: { bicycle: { preset: 'benchmark' }, speed: 5 }, expect: 422 });
+    await commonPostFailures('/api/v1/turn', { bicycle: { preset: 'benchmark' }, speed: 5, lean_deg: 10 });
+    const req = { bicycle: { preset: 'benchmark' }, speed_min: 1, speed_max: 8, lean_max_deg: 15 };
+    const miss = await call('post', '/api/v1/turn-map', { json: req, expect: 200 });
+    assert.equal(miss.headers.get('x-bikestab-cache'), 'miss');
+    const hit = await call('post', '/api/v1/turn-map', { json: req, expect: 200 });
+    assert.equal(hit.headers.get('x-bikestab-cache'), 'hit');
+    assert.deepEqual(hit.data, miss.data);
+    const big = await call('post', '/api/v1/turn-map', { json: { bicycle: { preset: 'benchmark' }, lean_max_deg: 80 }, expect: 422 });
+    assert.equal(big.data.errors[0].field, 'lean_max_deg');
+    await commonPostFailures('/api/v1/turn-map', req);
+  });
+
   it('the studies: submit, poll, result, list, cancel, and their failures', async () => {
     const waitEnded = async (id) => {
       const until = Date.now() + STUDY_MS;
