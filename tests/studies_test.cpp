@@ -238,7 +238,7 @@ TEST(StudySpec, ErrorsNameTheFieldTheValueAndTheRule) {
   doc = must_show_optimisation();
   doc["optimise"]["objective"] = "speed";
   expect_error(doc, "optimise.objective", "\"speed\"",
-               "must be \"stable_range\", \"weave_speed\" or \"capsize_speed\"");
+               "must be \"stable_range\", \"weave_speed\", \"capsize_speed\" or \"max_stable_lean\"");
 
   doc = must_show_optimisation();
   doc["optimise"]["constraints"] = {{"weave_speed", {{"min", 5}, {"max", 4}}}};
