@@ -17,7 +17,7 @@ if [[ ! -f "$db" ]]; then
 fi
 command -v clang-tidy >/dev/null || { echo "lint: clang-tidy not found" >&2; exit 2; }
 
-dirs=(core core/multibody cli store server studies)
+dirs=(core core/multibody core/turns cli store server studies)
 if git rev-parse --is-inside-work-tree >/dev/null 2>&1; then
   patterns=()
   for d in "${dirs[@]}"; do patterns+=(":(glob)$d/*.cpp"); done

@@ -72,7 +72,7 @@ struct Trace {
   bool bt_bracket = false;
 };
 
-Trace trace(Solver& solver, Boundary kind, P x, P dir, const MapRequest& r) {
+Trace trace(Solver& solver, Boundary kind, P x, const P& dir, const MapRequest& r) {
   Tracer tr{solver, kind};
   Trace out;
   out.points.push_back(x);
@@ -235,6 +235,7 @@ TurnMap turn_map(const Whipple& m, const Canonical& upright, const MapRequest& r
   Solver solver(m);
   auto to_points = [](const std::vector<P>& ps) {
     std::vector<MapPoint> out;
+    out.reserve(ps.size());
     for (const P& p : ps) out.push_back({p(0), p(1) * kDeg});
     return out;
   };
@@ -273,6 +274,7 @@ TurnMap turn_map(const Whipple& m, const Canonical& upright, const MapRequest& r
     }
     std::size_t j = 0;
     std::vector<double> acc;
+    acc.reserve(map.fold.size());
     for (const MapPoint& p : map.fold) acc.push_back(p.lean > 0 ? solver.at(p.speed, p.lean).lateral_acceleration : 0);
     for (std::size_t i = 0; i < acc.size(); ++i)
       if (acc[i] > acc[j]) j = i;

@@ -77,6 +77,8 @@ TurnEigen from_quartic(const std::array<double, 5>& a) {
   e.quartic = a;
   const QuarticRoots r = quartic_roots(a);
   std::vector<double> reals;
+  reals.reserve(4);
+  e.values.reserve(4);
   for (int i = 0; i < 4; ++i) {
     if (i < 2 * r.pairs)
       e.values.push_back({r.s[i], "weave"});
@@ -250,7 +252,7 @@ Turn solve_turn(const Whipple& m, double speed, double lean) {
       guess = -ratio * l;  // benchmark delta = -steer_mb
     else
       guess = cur_steer + (cur_steer - prev_steer) / (cur_lean - prev_lean) * (l - cur_lean);
-    const Turn t = turn_at(m, speed, l, guess, pitch, k == steps);
+    Turn t = turn_at(m, speed, l, guess, pitch, k == steps);
     if (k == steps) return t;
     prev_lean = cur_lean;
     prev_steer = cur_steer;
