@@ -12,6 +12,8 @@
 #include "core/pipeline.h"
 #include "core/presets.h"
 #include "server/openapi_data.h"
+#include "server/openapi_simulation_data.h"
+#include "server/openapi_studies_data.h"
 #include "server/problem.h"
 #include "server/simulation_routes.h"
 #include "server/studies_routes.h"
@@ -202,8 +204,19 @@ std::span<const Route> api_routes() {
   return all;
 }
 
+// server/openapi.json with the paths and schemas of the other parts (studies, simulation),
+// nothing else of theirs.
 std::string_view openapi_document() {
-  static const std::string doc = with_simulation_openapi(with_study_openapi(kOpenApiJson));
+  static const std::string doc = [] {
+    nlohmann::json d = nlohmann::json::parse(kOpenApiJson);
+    for (const std::string_view part : {std::string_view(kStudiesOpenApiJson), std::string_view(kSimulationOpenApiJson)}) {
+      const nlohmann::json add = nlohmann::json::parse(part);
+      for (const auto& [path, ops] : add.at("paths").items()) d["paths"][path] = ops;
+      for (const auto& [name, schema] : add.at("components").at("schemas").items())
+        d["components"]["schemas"][name] = schema;
+    }
+    return d.dump(2);
+  }();
   return doc;
 }
 

@@ -4,7 +4,6 @@
 
 #include "core/input.h"
 #include "core/pipeline.h"
-#include "server/openapi_simulation_data.h"
 
 namespace bikestab::server {
 
@@ -82,15 +81,6 @@ constexpr Route kSimulationRoutes[] = {
 
 std::span<const Route> simulation_routes() {
   return kSimulationRoutes;
-}
-
-std::string with_simulation_openapi(std::string_view base) {
-  json doc = json::parse(base);
-  const json add = json::parse(kSimulationOpenApiJson);
-  for (const auto& [path, ops] : add.at("paths").items()) doc["paths"][path] = ops;
-  for (const auto& [name, schema] : add.at("components").at("schemas").items())
-    doc["components"]["schemas"][name] = schema;
-  return doc.dump(2);
 }
 
 }  // namespace bikestab::server

@@ -1,6 +1,6 @@
 // The simulation routes of the API (docs/SIMULATION.md): plain functions like those of
-// server/api.h, listed by api_routes(), and their part of the OpenAPI document
-// (server/simulation_openapi.json).
+// server/api.h, listed by api_routes(); their part of the OpenAPI document is
+// server/simulation_openapi.json (merged by openapi_document(), server/api.h).
 //
 //   POST /api/v1/simulate          nonlinear simulation beside the linear response
 //   POST /api/v1/accelerations     the accelerations at one state
@@ -16,8 +16,5 @@
 namespace bikestab::server {
 
 std::span<const Route> simulation_routes();
-
-// `base` with the simulation paths and schemas added.
-std::string with_simulation_openapi(std::string_view base);
 
 }  // namespace bikestab::server

@@ -3,7 +3,6 @@
 #include <charconv>
 
 #include "core/input.h"
-#include "server/openapi_studies_data.h"
 #include "server/problem.h"
 #include "server/study_workers.h"
 #include "studies/job.h"
@@ -116,15 +115,6 @@ constexpr Route kStudyRoutes[] = {
 
 std::span<const Route> study_routes() {
   return kStudyRoutes;
-}
-
-std::string with_study_openapi(std::string_view base) {
-  json doc = json::parse(base);
-  const json add = json::parse(kStudiesOpenApiJson);
-  for (const auto& [path, ops] : add.at("paths").items()) doc["paths"][path] = ops;
-  for (const auto& [name, schema] : add.at("components").at("schemas").items())
-    doc["components"]["schemas"][name] = schema;
-  return doc.dump(2);
 }
 
 }  // namespace bikestab::server

@@ -1,5 +1,6 @@
 // The studies routes of the API (docs/STUDIES.md): plain functions like those of server/api.h,
-// listed by api_routes(), and their part of the OpenAPI document (server/studies_openapi.json).
+// listed by api_routes(); their part of the OpenAPI document is server/studies_openapi.json
+// (merged by openapi_document(), server/api.h).
 //
 //   POST   /api/v1/studies              202 + Location; 422 invalid spec; 429 too many queued
 //   GET    /api/v1/studies              the studies, newest first
@@ -17,8 +18,5 @@
 namespace bikestab::server {
 
 std::span<const Route> study_routes();
-
-// `base` (server/openapi.json) with the studies' paths and schemas added.
-std::string with_study_openapi(std::string_view base);
 
 }  // namespace bikestab::server

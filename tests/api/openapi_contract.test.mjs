@@ -11,7 +11,7 @@
 // (tests/web/harness.mjs startServer), registered with ctest in web/CMakeLists.txt:
 //   ctest --test-dir build/release -R api_openapi_contract --output-on-failure
 // BIKESTAB_CONTRACT_DOC=source takes the contract from server/openapi.json and
-// server/studies_openapi.json (merged as the server merges them) instead of the served
+// server/studies_openapi.json and server/simulation_openapi.json (merged as the server merges them) instead of the served
 // document: for editing the document without rebuilding the binary.
 import { after, before, describe, it } from 'node:test';
 import assert from 'node:assert/strict';
@@ -61,10 +61,12 @@ const pointer = (...segments) => `#/${segments.map(escapePointer).join('/')}`;
 
 function sourceDocument() {
   const base = JSON.parse(readFileSync(path.join(SOURCE_DIR, 'server', 'openapi.json'), 'utf8'));
-  const add = JSON.parse(readFileSync(path.join(SOURCE_DIR, 'server', 'studies_openapi.json'), 'utf8'));
-  // as server/studies_routes.cpp with_study_openapi(): its paths and schemas, nothing else
-  for (const [p, ops] of Object.entries(add.paths)) base.paths[p] = ops;
-  for (const [name, schema] of Object.entries(add.components.schemas)) base.components.schemas[name] = schema;
+  // as server/api.cpp openapi_document(): the parts' paths and schemas, nothing else of theirs
+  for (const part of ['studies_openapi.json', 'simulation_openapi.json']) {
+    const add = JSON.parse(readFileSync(path.join(SOURCE_DIR, 'server', part), 'utf8'));
+    for (const [p, ops] of Object.entries(add.paths)) base.paths[p] = ops;
+    for (const [name, schema] of Object.entries(add.components.schemas)) base.components.schemas[name] = schema;
+  }
   return base;
 }
 
@@ -258,10 +260,10 @@ describe('OpenAPI contract of bikestab serve', { concurrency: false }, () => {
     served = await res.json();
     const source = sourceDocument();
     doc = FROM_SOURCE ? source : served;
-    if (FROM_SOURCE) console.log('# BIKESTAB_CONTRACT_DOC=source: the contract is server/openapi.json + server/studies_openapi.json');
+    if (FROM_SOURCE) console.log('# BIKESTAB_CONTRACT_DOC=source: the contract is server/openapi.json + server/studies_openapi.json + server/simulation_openapi.json');
     ajv.addSchema(doc, DOC_ID);  // first: the other tests check against it whatever fails here
     if (!FROM_SOURCE) {
-      assert.deepEqual(served, source, 'the served document is server/openapi.json + server/studies_openapi.json (rebuild the binary)');
+      assert.deepEqual(served, source, 'the served document is server/openapi.json + server/studies_openapi.json + server/simulation_openapi.json (rebuild the binary)');
     }
     assert.match(doc.openapi, /^3\.1\./, 'OpenAPI 3.1');
     // OpenAPI 3.0's `nullable` is no keyword of 3.1 (JSON Schema 2020-12): a 3.1 tool ignores it
@@ -384,6 +386,22 @@ describe('OpenAPI contract of bikestab serve', { concurrency: false }, () => {
     await call('post', '/api/v1/convert', { json: { bicycle: { preset: 'sevilla-thesis' }, to: 'benchmark' }, expect: 200 });
     await call('post', '/api/v1/convert', { json: { bicycle: { preset: 'benchmark' }, to: 'yaml' }, expect: 422 });
     await commonPostFailures('/api/v1/convert', { bicycle: { preset: 'benchmark' }, to: 'benchmark' });
+  });
+
+  it('POST /api/v1/simulate, /accelerations and /fit-eigenvalues (docs/SIMULATION.md)', async () => {
+    const example = (route) => doc.paths[route].post.requestBody.content['application/json'].example;
+    const sim = await call('post', '/api/v1/simulate', { json: example('/api/v1/simulate'), expect: 200 });
+    assert.ok(sim.data.nonlinear || sim.data.samples || Object.keys(sim.data).length > 0);
+    const tooLong = await call('post', '/api/v1/simulate', { json: { ...example('/api/v1/simulate'), duration: 1e6 }, expect: 422 });
+    assert.equal(tooLong.data.errors[0].field, 'duration');
+    await commonPostFailures('/api/v1/simulate', example('/api/v1/simulate'));
+    await call('post', '/api/v1/accelerations', { json: example('/api/v1/accelerations'), expect: 200 });
+    const badSpeed = await call('post', '/api/v1/accelerations', { json: { ...example('/api/v1/accelerations'), speed: 'fast' }, expect: 422 });
+    assert.equal(badSpeed.data.errors[0].field, 'speed');
+    await commonPostFailures('/api/v1/accelerations', example('/api/v1/accelerations'));
+    await call('post', '/api/v1/fit-eigenvalues', { json: example('/api/v1/fit-eigenvalues'), expect: 200 });
+    await call('post', '/api/v1/fit-eigenvalues', { json: { csv: 'time,roll_rate\n0,x\n' }, expect: 422 });
+    await commonPostFailures('/api/v1/fit-eigenvalues', example('/api/v1/fit-eigenvalues'));
   });
 
   it('POST /api/v1/turn and POST /api/v1/turn-map (steady turns, docs/TURNS.md)', async () => {
