@@ -97,7 +97,7 @@ std::optional<UncertaintyOptions> read_uncertainty_flags(const BandOptions& o, F
     try {
       flag_errors.throw_if_any();
     } catch (const ValidationError& e) {
-      for (FieldError err : e.errors()) errors.add("--" + (err.field == "method" ? std::string("uncertainty") : err.field), err.value, err.message);
+      for (const FieldError& err : e.errors()) errors.add("--" + (err.field == "method" ? std::string("uncertainty") : err.field), err.value, err.message);
     }
   }
   return u;

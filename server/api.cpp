@@ -27,15 +27,6 @@ using nlohmann::json;
 
 // ---- Reading requests ----
 
-// The body as a JSON object, through core's input boundary. Unknown and missing fields go to
-// `errors`, to be reported with the errors of the fields that are there.
-json request_object(std::string_view body, std::initializer_list<std::string_view> required,
-                    std::initializer_list<std::string_view> optional, FieldErrors& errors) {
-  json j = parse_json_text(body, limits::kMaxJsonDepth);
-  if (!j.is_object()) throw ValidationError({{"body", json_text(j), "must be a JSON object"}});
-  read_object(j, "", required, optional, errors);
-  return j;
-}
 
 // "bicycle" and "model" of a request; `more` reads the route's other fields in the same pass,
 // so that every broken field is reported at once.
@@ -192,6 +183,16 @@ constexpr Route kRoutes[] = {
 };
 
 }  // namespace
+
+// The body as a JSON object, through core's input boundary. Unknown and missing fields go to
+// `errors`, to be reported with the errors of the fields that are there.
+json request_object(std::string_view body, std::initializer_list<std::string_view> required,
+                    std::initializer_list<std::string_view> optional, FieldErrors& errors) {
+  json j = parse_json_text(body, limits::kMaxJsonDepth);
+  if (!j.is_object()) throw ValidationError({{"body", json_text(j), "must be a JSON object"}});
+  read_object(j, "", required, optional, errors);
+  return j;
+}
 
 std::span<const Route> api_routes() {
   static const std::vector<Route> all = [] {

@@ -9,6 +9,8 @@
 
 #include <cstddef>
 #include <functional>
+#include <initializer_list>
+#include <nlohmann/json.hpp>
 #include <span>
 #include <string>
 #include <string_view>
@@ -58,5 +60,11 @@ std::span<const Route> api_routes();
 
 // The OpenAPI 3 document (server/openapi.json, embedded at build time).
 std::string_view openapi_document();
+
+// A request body as a JSON object, through core's input boundary (for every route file). Unknown
+// and missing fields go to `errors`, to be reported with the errors of the fields that are there;
+// text that is not a JSON object throws.
+nlohmann::json request_object(std::string_view body, std::initializer_list<std::string_view> required,
+                              std::initializer_list<std::string_view> optional, FieldErrors& errors);
 
 }  // namespace bikestab::server

@@ -4,20 +4,13 @@
 
 #include "core/input.h"
 #include "core/pipeline.h"
+#include "server/api.h"
 
 namespace bikestab::server {
 
 namespace {
 
 using nlohmann::json;
-
-json body_object(std::string_view body, std::initializer_list<std::string_view> required,
-                 std::initializer_list<std::string_view> optional, FieldErrors& errors) {
-  json j = parse_json_text(body, limits::kMaxJsonDepth);
-  if (!j.is_object()) throw ValidationError({{"body", json_text(j), "must be a JSON object"}});
-  read_object(j, "", required, optional, errors);
-  return j;
-}
 
 // "bicycle" and "model" of a body (both optional when `required` is false).
 std::optional<Design> read_design(const json& body, FieldErrors& errors) {
@@ -35,7 +28,7 @@ ApiReply ok(std::string body) {
 
 ApiReply post_simulate(const ApiRequest& rq, ApiContext& ctx) {
   FieldErrors errors;
-  const json body = body_object(rq.body, {"bicycle", "speed"},
+  const json body = request_object(rq.body, {"bicycle", "speed"},
                                 {"model", "setting", "initial", "push", "duration", "interval", "tolerance",
                                  "roll_limit", "linear"},
                                 errors);
@@ -48,7 +41,7 @@ ApiReply post_simulate(const ApiRequest& rq, ApiContext& ctx) {
 
 ApiReply post_accelerations(const ApiRequest& rq, ApiContext&) {
   FieldErrors errors;
-  const json body = body_object(rq.body, {"bicycle", "speed"}, {"setting", "initial", "steer_torque"}, errors);
+  const json body = request_object(rq.body, {"bicycle", "speed"}, {"setting", "initial", "steer_torque"}, errors);
   const auto design = read_design(body, errors);
   const auto request = read_accelerations(body, "", errors);
   errors.throw_if_any();
@@ -57,7 +50,7 @@ ApiReply post_accelerations(const ApiRequest& rq, ApiContext&) {
 
 ApiReply post_fit(const ApiRequest& rq, ApiContext& ctx) {
   FieldErrors errors;
-  const json body = body_object(rq.body, {"csv"}, {"order", "bicycle", "model"}, errors);
+  const json body = request_object(rq.body, {"csv"}, {"order", "bicycle", "model"}, errors);
   std::optional<TimeSeries> ts;
   if (body.contains("csv"))
     if (auto text = read_string(body["csv"], "csv", limits::kMaxInputBytes, errors))

@@ -15,18 +15,14 @@
 #include "core/files/bp_bicycle.h"
 #include "core/input.h"
 #include "core/pipeline.h"
+#include "tests/slurp.h"
 
 namespace fs = std::filesystem;
 using namespace bikestab;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using bikestab::test::slurp;
 
 BandUncertainty run(const Params& p, const ParamUncertainty& u, const UncertaintyOptions& o) {
   const Band band = stability_band(canonical_matrices(p));

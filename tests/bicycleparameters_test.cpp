@@ -16,6 +16,7 @@
 #include "core/input.h"
 #include "core/presets.h"
 #include "core/steer_axis_inertia.h"
+#include "tests/slurp.h"
 
 namespace fs = std::filesystem;
 using bikestab::Params;
@@ -24,12 +25,7 @@ using namespace bikestab::files;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using bikestab::test::slurp;
 
 const nlohmann::json& reference() {
   static const nlohmann::json j = nlohmann::json::parse(slurp(BIKESTAB_TEST_DATA_DIR "/bicycleparameters_reference.json"));

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/files/bp_text.h"
+#include "tests/slurp.h"
 
 namespace fs = std::filesystem;
 using bikestab::ValidationError;
@@ -15,12 +16,7 @@ using namespace bikestab::files;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using bikestab::test::slurp;
 
 std::vector<bikestab::FieldError> errors_of(std::string_view text) {
   try {
