@@ -622,8 +622,9 @@ TEST(MultibodyCli, ConvertGivesALoadableBenchmarkBicycle) {
               kTwoAlgorithms * band_mb["weave_speed"].get<double>());
   EXPECT_NEAR(band_cf["capsize_speed"].get<double>(), band_mb["capsize_speed"].get<double>(),
               kTwoAlgorithms * band_mb["capsize_speed"].get<double>());
-  EXPECT_TRUE(band_mb["sensitivities"].is_null() || !band_mb.contains("sensitivities") ||
-              band_mb["sensitivities"]["weave_speed"].is_null());
+  // (band_mb is const: operator[] on a missing key is an assertion, so contains() comes first)
+  EXPECT_TRUE(!band_mb.contains("sensitivities") || band_mb["sensitivities"].is_null() ||
+              !band_mb["sensitivities"].contains("weave_speed") || band_mb["sensitivities"]["weave_speed"].is_null());
 
   const CliRun bad = run("convert --bike sevilla-thesis --to sevilla");
   EXPECT_EQ(bad.status, 3);
