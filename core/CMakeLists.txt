@@ -39,6 +39,7 @@ add_library(bikestab_core
   rider/yeadon.cpp
   rider/placement.cpp
   rider/dataset.cpp
+  rider/combination_uncertainty.cpp
   ${gen}/engine_version_data.h
 )
 add_library(bikestab::core ALIAS bikestab_core)

@@ -11,6 +11,7 @@
 #include "core/canonical.h"
 #include "core/files/bp_bicycle.h"
 #include "core/input.h"
+#include "core/rider/combination_uncertainty.h"
 
 namespace bikestab {
 
@@ -71,19 +72,23 @@ BandUncertainty band_uncertainty(const Params& p, const Band& band, const Sensit
     out.capsize_speed = first_order(band.capsize_speed, sens.capsize_speed, sigma);
     return out;
   }
-  const Eigen::SelfAdjointEigenSolver<ParamCovariance> eig(sigma);
+  // A bicycle with fixed bodies (a rider, loads): draw the bicycle's own parameters and combine
+  // the same bodies into every sample (core/rider/combination_uncertainty.h).
+  const FixedBodies* fixed = u.fixed_bodies.get();
+  const Eigen::SelfAdjointEigenSolver<ParamCovariance> eig(fixed ? fixed->covariance : sigma);
   const ParamCovariance A = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
   // The samples are drawn in order from one seeded generator, then their bands evaluated on a
   // few threads: the result does not depend on the number of threads.
   std::mt19937_64 rng(o.seed);
   std::normal_distribution<double> normal;
   const std::size_t n = static_cast<std::size_t>(o.samples);
-  std::vector<Params> samples(n, p);
+  std::vector<Params> samples(n, fixed ? fixed->bicycle : p);
   Eigen::Matrix<double, 26, 1> z;
   for (std::size_t k = 0; k < n; ++k) {
     for (long i = 0; i < 26; ++i) z[i] = normal(rng);
     const Eigen::Matrix<double, 26, 1> dp = A * z;
     for (std::size_t i = 0; i < Params::kCount; ++i) samples[k][i] += dp[long(i)];
+    if (fixed) samples[k] = rider::with_fixed_bodies(samples[k], *fixed);
   }
   constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> w(n, kNone), c(n, kNone);

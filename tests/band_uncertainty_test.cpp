@@ -15,6 +15,8 @@
 #include "core/files/bp_bicycle.h"
 #include "core/input.h"
 #include "core/pipeline.h"
+#include "core/presets.h"
+#include "core/rider/dataset.h"
 #include "tests/slurp.h"
 
 namespace fs = std::filesystem;
@@ -74,6 +76,36 @@ TEST(BandUncertainty, FirstOrderWithinFivePercentOfMonteCarloForTheMeasuredBicyc
     ++n;
   }
   EXPECT_EQ(n, 12);
+}
+
+// The measured bicycles with riders (the rider presets, core/rider/combination_uncertainty.h):
+// first order through the combination's covariance J Sigma J^T; each Monte Carlo sample draws the
+// bicycle's own parameters and combines the same fixed rider. One ctest entry per preset, so that
+// ctest -j spreads them.
+class RiderPresetBand : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(RiderPresetBand, FirstOrderWithinFivePercentOfMonteCarlo) {
+  const Preset* p = find_preset(GetParam());
+  ASSERT_TRUE(p && p->bicycle.uncertainty && p->bicycle.uncertainty->fixed_bodies);
+  expect_first_order_matches_monte_carlo(GetParam(), std::get<Params>(p->bicycle.params), *p->bicycle.uncertainty);
+}
+
+INSTANTIATE_TEST_SUITE_P(MeasuredBicyclesWithRiders, RiderPresetBand,
+                         ::testing::Values("balanceassistv1+jason", "browser+jason", "browserins+jason", "gyro+child",
+                                           "rigid+jason", "rigidcl+charlie", "rigidcl+luke"),
+                         [](const ::testing::TestParamInfo<std::string>& tp) {
+                           std::string n = tp.param;
+                           for (char& ch : n)
+                             if (ch == '+') ch = '_';
+                           return n;
+                         });
+
+TEST(BandUncertainty, TheRiderPresetsAreTheDataSetsCombinations) {
+  std::vector<std::string> names;
+  for (const auto& c : rider::dataset_combinations())
+    if (find_preset(c.preset)) names.push_back(c.preset);
+  EXPECT_EQ(names, (std::vector<std::string>{"balanceassistv1+jason", "browser+jason", "browserins+jason",
+                                             "gyro+child", "rigid+jason", "rigidcl+charlie", "rigidcl+luke"}));
 }
 
 TEST(BandUncertainty, FirstOrderIsTheGradientTimesTheStdForOneParameter) {

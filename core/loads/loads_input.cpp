@@ -4,6 +4,7 @@
 #include <cctype>
 
 #include "core/input.h"
+#include "core/rider/combination_uncertainty.h"
 #include "core/rider/dataset.h"
 
 namespace bikestab::loads {
@@ -275,6 +276,8 @@ std::optional<Bicycle> read_bicycle_additions(const json& j, const std::string& 
     errors.add(field_path(path, j.contains("loads") ? "loads" : "rider"), e.value,
                "makes the bicycle unrealisable: " + e.field + ": " + e.message);
   if (errors.size() != before) return std::nullopt;
+  // the bicycle's uncertainty through the combination, the rider and loads exact
+  if (b.uncertainty) b.uncertainty = rider::combined_uncertainty(*p, out, *b.uncertainty);
   b.params = out;
   return b;
 }

@@ -1,6 +1,7 @@
 #include "core/rider/dataset.h"
 
 #include "core/files/bp_bicycle.h"
+#include "core/rider/combination_uncertainty.h"
 
 #include <algorithm>
 #include <cctype>
@@ -102,10 +103,12 @@ std::optional<DatasetBicycle> dataset_bicycle(std::string_view name) {
   // the file's values as they are (not `realised`: the pitch inertias do not enter the rider's
   // placement, and add_rider sums the file's numbers).
   const std::string bench_file = join({"bicycles/", *b, "/Parameters/", *b, "Benchmark.txt"});
-  if (const auto bench = dataset_text(bench_file))
-    out.benchmark = files::read_benchmark_txt(*bench, bench_file).value;
-  else
-    out.benchmark = files::read_measured_txt(*measured, out.measured_file).value;
+  const files::UncertainParams u = [&] {
+    if (const auto bench = dataset_text(bench_file)) return files::read_benchmark_txt(*bench, bench_file);
+    return files::read_measured_txt(*measured, out.measured_file);
+  }();
+  out.benchmark = u.value;
+  out.uncertainty = ParamUncertainty{u.std, u.covariance};
   return out;
 }
 
@@ -143,7 +146,9 @@ std::vector<Bicycle> rider_presets() {
     Bicycle b;
     b.name = c.preset;
     try {
-      b.params = rider_on_bicycle(*params, bike->geometry, rider->measurements, cfg, bike->handlebar_field);
+      const Params combined = rider_on_bicycle(*params, bike->geometry, rider->measurements, cfg, bike->handlebar_field);
+      b.params = combined;
+      b.uncertainty = combined_uncertainty(*params, combined, bike->uncertainty);
     } catch (const ValidationError&) {
       continue;  // the rider cannot reach this bicycle's handlebars (stratos+jason, docs/RIDERS.md)
     }

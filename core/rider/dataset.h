@@ -37,6 +37,7 @@ struct DatasetBicycle {
   SeatGeometry geometry;
   std::string handlebar_field;  // "<Measured file>:<line>: LhbF", where an unreachable handlebar is reported
   std::optional<Params> benchmark;
+  ParamUncertainty uncertainty;  // the file's: Benchmark.txt's +/- (independent), or Measured.txt's covariance
 };
 std::optional<DatasetBicycle> dataset_bicycle(std::string_view name);
 
@@ -52,7 +53,9 @@ Params rider_on_bicycle(const Params& bicycle, const SeatGeometry& geometry, con
                         const Configuration& cfg, const std::string& where,
                         YeadonVariant variant = YeadonVariant::package);
 
-// The presets of every combination (the bicycle's parameters as dataset_bicycle gives them).
+// The presets of every combination (the bicycle's parameters as dataset_bicycle gives them), each
+// with the uncertainty of the bicycle propagated through the combination (the rider exact, as
+// BicycleParameters does: core/rider/combination_uncertainty.h).
 std::vector<Bicycle> rider_presets();
 
 }  // namespace bikestab::rider
