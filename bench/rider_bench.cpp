@@ -6,6 +6,10 @@
 #include "core/files/bp_bicycle.h"
 #include "core/files/bp_text.h"
 #include "core/rider/dataset.h"
+#include "core/band_uncertainty.h"
+#include "core/canonical.h"
+#include "core/presets.h"
+#include "core/rider/combination_uncertainty.h"
 
 using namespace bikestab;
 using namespace bikestab::rider;
@@ -37,6 +41,30 @@ void BM_RiderPlacementOnly(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(rider_on_bicycle(*b->benchmark, b->geometry, r->measurements, c, "x"));
 }
 BENCHMARK(BM_RiderPlacementOnly)->Unit(benchmark::kMicrosecond);
+
+// How sure the bicycle with the rider is: the rider's body recovered from the two parameter sets,
+// the 26 x 26 Jacobian of the lumping and J Sigma J^T (core/rider/combination_uncertainty.h).
+void BM_RiderCombinationUncertainty(benchmark::State& state) {
+  const auto b = dataset_bicycle("browser");
+  const Params& with_rider = std::get<Params>(find_preset("browser+jason")->bicycle.params);
+  for (auto _ : state) benchmark::DoNotOptimize(combined_uncertainty(*b->benchmark, with_rider, b->uncertainty));
+}
+BENCHMARK(BM_RiderCombinationUncertainty)->Unit(benchmark::kMicrosecond);
+
+// The band's Monte Carlo of a rider preset, 10,000 samples (each the bicycle drawn and the rider
+// combined), against the same of the bicycle's own parameters drawn from the combination's
+// covariance (arg 0): the cost of combining the rider in every sample.
+void BM_RiderPresetBandMonteCarlo(benchmark::State& state) {
+  const Bicycle& b = find_preset("browser+jason")->bicycle;
+  const Params& p = std::get<Params>(b.params);
+  ParamUncertainty u = *b.uncertainty;
+  if (state.range(0) == 0) u.fixed_bodies.reset();
+  const Band band = stability_band(canonical_matrices(p));
+  const Sensitivities sens = band_sensitivities(p, band);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(band_uncertainty(p, band, sens, u, {UncertaintyMethod::monte_carlo, 10000, 1}));
+}
+BENCHMARK(BM_RiderPresetBandMonteCarlo)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

@@ -83,12 +83,16 @@ BandUncertainty band_uncertainty(const Params& p, const Band& band, const Sensit
   std::normal_distribution<double> normal;
   const std::size_t n = static_cast<std::size_t>(o.samples);
   std::vector<Params> samples(n, fixed ? fixed->bicycle : p);
+  const Params nominal = fixed ? rider::with_fixed_bodies(fixed->bicycle, *fixed) : p;
   Eigen::Matrix<double, 26, 1> z;
   for (std::size_t k = 0; k < n; ++k) {
     for (long i = 0; i < 26; ++i) z[i] = normal(rng);
     const Eigen::Matrix<double, 26, 1> dp = A * z;
     for (std::size_t i = 0; i < Params::kCount; ++i) samples[k][i] += dp[long(i)];
-    if (fixed) samples[k] = rider::with_fixed_bodies(samples[k], *fixed);
+    if (fixed) {  // the combination's deviation from its nominal, about p (which may carry overrides)
+      const Params combined = rider::with_fixed_bodies(samples[k], *fixed);
+      for (std::size_t i = 0; i < Params::kCount; ++i) samples[k][i] = p[i] + (combined[i] - nominal[i]);
+    }
   }
   constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> w(n, kNone), c(n, kNone);

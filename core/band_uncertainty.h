@@ -12,7 +12,10 @@
 //                 the interval a rigid body allows, as files::realise_pitch_inertias does); one
 //                 without the speed (no weave or capsize crossing) is counted.
 //
-// Sigma is diag(std^2) unless a covariance is given (the measured bicycles give theirs).
+// Sigma is diag(std^2) unless a covariance is given (the measured bicycles give theirs). A bicycle
+// with a rider or loads (ParamUncertainty::fixed_bodies): first order uses the combination's
+// J Sigma J^T; Monte Carlo draws the bicycle's own parameters, combines the same fixed bodies, and
+// takes the combination's deviation from its nominal about p (core/rider/combination_uncertainty.h).
 #pragma once
 
 #include <Eigen/Core>

@@ -174,3 +174,19 @@ TEST(RiderUncertainty, BandAnswerOfARiderPresetCarriesThePlusMinus) {
   EXPECT_LT(mc["uncertainty"]["weave_speed"]["p2_5"].get<double>(), fo["weave_speed"].get<double>());
   EXPECT_GT(mc["uncertainty"]["weave_speed"]["p97_5"].get<double>(), fo["weave_speed"].get<double>());
 }
+
+// Overrides on a rider preset: Monte Carlo centres on the overridden bicycle (the combination's
+// deviations about it), not on the preset's own numbers.
+TEST(RiderUncertainty, MonteCarloOfAnOverriddenRiderPresetCentresOnIt) {
+  Workspace ws;
+  const Design d = make_design(parse_bicycle(json{{"preset", "browser+jason"}, {"overrides", {{"c", 0.12}}}}),
+                               std::nullopt);
+  const auto fo = json::parse(band_json(d, UncertaintyOptions{}, ws));
+  const auto mc = json::parse(band_json(d, UncertaintyOptions{UncertaintyMethod::monte_carlo, 4000, 5}, ws));
+  const auto plain = json::parse(band_json(make_design(parse_bicycle(json{{"preset", "browser+jason"}}), std::nullopt),
+                                           std::nullopt, ws));
+  const double w = fo["weave_speed"].get<double>(), s = fo["uncertainty"]["weave_speed"]["std"].get<double>();
+  ASSERT_GT(std::abs(w - plain["weave_speed"].get<double>()), 5 * s);  // the override moves the band
+  EXPECT_NEAR(mc["uncertainty"]["weave_speed"]["p50"].get<double>(), w, 0.5 * s);
+  EXPECT_NEAR(mc["uncertainty"]["weave_speed"]["std"].get<double>(), s, 0.1 * s);  // 4000 samples: ~2 % error
+}

@@ -90,7 +90,8 @@ export const api = {
   health: () => getJson('/api/v1/health', { timeoutMs: 10000 }),
   bicycles: () => getJson('/api/v1/bicycles', { label: 'loading the presets' }),
   bicycle: (name) => getJson(`/api/v1/bicycles/${encodeURIComponent(name)}`, { label: `loading ${name}` }),
-  band: (bicycle) => postJson('/api/v1/band', { bicycle }, { label: 'computing the band' }),
+  band: (bicycle, uncertainty) => postJson('/api/v1/band', uncertainty ? { bicycle, uncertainty } : { bicycle },
+    { label: 'computing the band' }),
   sweep: (bicycle, speeds) => postJson('/api/v1/sweep', { bicycle, speeds }, { label: 'sweeping the speeds' }),
   openapi: () => getJson('/api/v1/openapi.json', { timeoutMs: 10000 }),
 };

@@ -207,7 +207,7 @@ async function analyse() {
   let band;
   let sweep;
   try {
-    [band, sweep] = await Promise.all([api.band(bicycle), api.sweep(bicycle, speeds)]);
+    [band, sweep] = await Promise.all([bandOf(bicycle), api.sweep(bicycle, speeds)]);
   } catch (e) {
     if (seq === state.seq) showRequestError(e);
     return;
@@ -218,6 +218,26 @@ async function analyse() {
   state.result = { bicycle, params, parametrisation, speeds, band, sweep };
   if (state.compare && state.compare.speedsKey !== speedsKey(speeds)) await refreshCompare();
   render();
+}
+
+// The band, with how sure it is when the "how sure" control asks (error bars on the plot's edges,
+// web/js/band_errors.js): an unedited preset is sent as itself, so that its own standard
+// deviations and their covariance (a rider preset's, docs/RIDERS.md) are used; a bicycle without
+// standard deviations gets its band and the API's reason beside the control.
+async function bandOf(bicycle) {
+  const method = $('band-uncertainty').value;
+  $('band-uncertainty-note').textContent = '';
+  if (!method) return api.band(bicycle);
+  const preset = !state.edited && state.parametrisation === 'benchmark' && $('preset').value === state.name
+    ? state.name : null;
+  const asked = preset ? { preset, ...(bicycle.loads ? { loads: bicycle.loads } : {}) } : bicycle;
+  try {
+    return await api.band(asked, method === 'monte-carlo' ? { method, samples: 10000 } : { method });
+  } catch (e) {
+    if (!(e instanceof ApiError) || !e.errors.length || !e.errors.every((x) => /^uncertainty/.test(x.field || ''))) throw e;
+    $('band-uncertainty-note').textContent = e.errors.map((x) => x.message).join('; ');
+    return api.band(bicycle);
+  }
 }
 
 function showRequestError(e) {
@@ -501,6 +521,7 @@ function wire() {
   $('speeds').addEventListener('change', onSpeeds);
   $('reset-zoom').addEventListener('click', () => plots.resetZoom());
   $('clip-re').addEventListener('change', () => plots.setClip($('clip-re').checked));
+  $('band-uncertainty').addEventListener('change', () => analyse());
   $('dl-csv').addEventListener('click', () => {
     if (!state.result) return;
     download(`${slug(state.name)}-sweep.csv`, sweepCsv(state.result.sweep), 'text/csv');

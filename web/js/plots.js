@@ -3,6 +3,8 @@
 // band, never from the sampled grid: an interval narrower than a grid step is still drawn, at
 // least a few pixels wide, with its edges where the band says they are.
 
+import { errorBars, drawErrorBars } from './band_errors.js';
+
 export const MODE_COLORS = { weave: '#1f6fb4', capsize: '#c0392b', castor: '#2e8b3e' };
 const OTHER_COLOR = '#7f5fa8';
 const BAND_FILL = 'rgba(46, 160, 67, 0.17)';
@@ -143,6 +145,7 @@ export class EigenPlots {
     const data = (part) => [sweep.speeds, ...modes.map(({ m }) => m[part])];
     const intervals = view.band?.stable_intervals || [];
     const compareIntervals = compare?.band?.stable_intervals || [];
+    const bars = errorBars(view.band);  // how sure the edges are, when the band answer says
     const width = Math.max(320, this.reEl.clientWidth);
     const make = (el, part, ylabel) => {
       const opts = {
@@ -165,6 +168,7 @@ export class EigenPlots {
           drawClear: [(u) => {
             shadeIntervals(u, compareIntervals, COMPARE_FILL, COMPARE_EDGE, true);
             shadeIntervals(u, intervals, BAND_FILL, BAND_EDGE, false, true);
+            drawErrorBars(u, bars, BAND_EDGE);
           }],
           draw: [zeroLine],
           setScale: [(u, key) => this.onScale(u, key)],
@@ -180,6 +184,7 @@ export class EigenPlots {
     this.rev += 1;
     this.reEl.dataset.rev = String(this.rev);
     this.reEl.dataset.intervals = JSON.stringify(intervals);
+    this.reEl.dataset.errorBars = JSON.stringify(bars);
     this.reEl.dataset.series = String(modes.length);
     this.onCursor(this.re);
   }
