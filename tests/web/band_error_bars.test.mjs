@@ -11,10 +11,11 @@ async function barPixels(page, bar, dy) {
     const u = window.bikestab.plots.re;
     const dpr = devicePixelRatio;
     const y = Math.round(u.bbox.top + yOff * dpr);
-    const isEdge = (x) => {
-      const [r, g, bl] = u.ctx.getImageData(Math.round(x), y, 1, 1).data;
-      return Math.abs(r - 0x2e) < 40 && Math.abs(g - 0x7d) < 40 && Math.abs(bl - 0x32) < 40;
-    };
+    // within a few levels of #2e7d32 (the castor curve, #2e8b3e, is not) on the bar's rows
+    const isEdge = (x) => [-1, 0, 1].some((d) => {
+      const [r, g, bl] = u.ctx.getImageData(Math.round(x), y + d, 1, 1).data;
+      return Math.abs(r - 0x2e) < 12 && Math.abs(g - 0x7d) < 7 && Math.abs(bl - 0x32) < 12;
+    });
     const x0 = u.valToPos(b.lo, 'x', true);
     const x1 = u.valToPos(b.hi, 'x', true);
     let inside = 0;
@@ -47,10 +48,13 @@ run('band_error_bars', async (t) => {
     const bar = bars.find((b) => b.edge === edge);
     t.check(`the ${edge} bar is the API's ${s.value.toFixed(4)} ± ${s.std.toExponential(3)} m/s`,
       bar && Math.abs(bar.lo - (s.value - s.std)) < 1e-12 && Math.abs(bar.hi - (s.value + s.std)) < 1e-12, JSON.stringify(bar));
+    // zoomed in around the edge (the bar a tenth of the range), so that its span is wide in pixels
+    await page.evaluate(([a, b]) => window.bikestab.plots.setX(a, b), [s.value - 10 * s.std, s.value + 10 * s.std]);
     const px = await barPixels(page, bar, 26);
     t.check(`the ${edge} bar is drawn across its ± (${px.inside}/${px.n} samples of ${px.widthPx.toFixed(1)} px) and not beyond`,
       px.inside >= px.n - 1 && !px.outsideLeft && !px.outsideRight, JSON.stringify(px));
   }
+  await page.evaluate(() => window.bikestab.plots.resetZoom());
   const table = await t.text('#band-table');
   const three = (x) => String(Number(x.toPrecision(3)));
   t.check('the band table writes the weave ± too', table.includes(`± ${three(fo.uncertainty.weave_speed.std)} m/s`), table);
@@ -67,7 +71,10 @@ run('band_error_bars', async (t) => {
   t.check('Monte Carlo: a percentile whisker from p2.5 to p97.5 of the weave speed',
     whisker && whisker.lo === mcBand.uncertainty.weave_speed.p2_5 && whisker.hi === mcBand.uncertainty.weave_speed.p97_5, JSON.stringify(mc));
   t.check('Monte Carlo: mean ± std bars on both edges', mc.filter((b) => b.kind === 'mean ± std').length === 2, JSON.stringify(mc));
+  await page.evaluate(([a, b]) => window.bikestab.plots.setX(a, b), [2 * whisker.lo - whisker.hi, 2 * whisker.hi - whisker.lo]);
   const wpx = await barPixels(page, whisker, 34);
+  await t.shot('monte-carlo-zoomed', page.locator('#plot-panel'));
+  await page.evaluate(() => window.bikestab.plots.resetZoom());
   t.check(`the whisker is drawn (${wpx.inside}/${wpx.n})`, wpx.inside >= wpx.n - 1, JSON.stringify(wpx));
   const ratio = whisker.hi - whisker.lo;
   const fow = fo.uncertainty.weave_speed.std;
