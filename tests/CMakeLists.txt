@@ -71,3 +71,4 @@ bikestab_add_test(band_uncertainty_test SOURCES band_uncertainty_test.cpp LIBS b
 target_compile_definitions(band_uncertainty_test PRIVATE BIKESTAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 bikestab_add_test(rider_test SOURCES rider_test.cpp loads_test.cpp LIBS bikestab::core)
 bikestab_add_test(rider_uncertainty_test SOURCES rider_uncertainty_test.cpp LIBS bikestab::core)
+add_dependencies(rider_uncertainty_test bikestab)  # runs the CLI

@@ -15,6 +15,7 @@
 #include "core/presets.h"
 #include "core/rider/combination_uncertainty.h"
 #include "core/rider/dataset.h"
+#include "tests/test_support.h"
 
 using namespace bikestab;
 using nlohmann::json;
@@ -189,4 +190,19 @@ TEST(RiderUncertainty, MonteCarloOfAnOverriddenRiderPresetCentresOnIt) {
   ASSERT_GT(std::abs(w - plain["weave_speed"].get<double>()), 5 * s);  // the override moves the band
   EXPECT_NEAR(mc["uncertainty"]["weave_speed"]["p50"].get<double>(), w, 0.5 * s);
   EXPECT_NEAR(mc["uncertainty"]["weave_speed"]["std"].get<double>(), s, 0.1 * s);  // 4000 samples: ~2 % error
+}
+
+// The CLI gives the rider preset's band the same +/- (one pipeline: band_json), first order and
+// Monte Carlo with its seed.
+TEST(RiderUncertainty, TheCliGivesTheSamePlusMinus) {
+  Workspace ws;
+  const Design d = make_design(parse_bicycle(json{{"preset", "rigidcl+luke"}}), std::nullopt);
+  const auto fo = test::run_cli("band --bike rigidcl+luke --json --uncertainty first-order");
+  ASSERT_EQ(fo.status, 0) << fo.out;
+  EXPECT_EQ(json::parse(fo.out), json::parse(band_json(d, UncertaintyOptions{}, ws)));
+  const auto mc = test::run_cli("band --bike rigidcl+luke --json --uncertainty monte-carlo --samples 500 --seed 9");
+  ASSERT_EQ(mc.status, 0) << mc.out;
+  EXPECT_EQ(json::parse(mc.out)["uncertainty"],
+            json::parse(band_json(d, UncertaintyOptions{UncertaintyMethod::monte_carlo, 500, 9}, ws))["uncertainty"]);
+  EXPECT_GT(json::parse(fo.out)["uncertainty"]["capsize_speed"]["std"].get<double>(), 0);
 }
