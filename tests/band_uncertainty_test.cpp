@@ -1,14 +1,18 @@
 // How sure a band is (core/band_uncertainty.h): the first-order standard deviations of the weave
 // and capsize speeds (through the analytic sensitivities) within 5% of Monte Carlo with 1e5
 // samples, for every measured bicycle of BicycleParameters' data set computed from its
-// Measured.txt with the covariance of its parameters; Monte Carlo is reproducible by its seed and
-// counts the samples it skips.
+// Measured.txt with the covariance of its parameters, and for the seven rider presets (the
+// bicycle's uncertainty through the lumping of the rider, each MC sample the bicycle drawn and the
+// rider combined); one ctest entry per case. Monte Carlo is reproducible by its seed and counts the
+// samples it skips.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <vector>
 
 #include "core/band_uncertainty.h"
 #include "core/canonical.h"
@@ -65,18 +69,34 @@ void expect_first_order_matches_monte_carlo(const std::string& what, const Param
 
 }  // namespace
 
-TEST(BandUncertainty, FirstOrderWithinFivePercentOfMonteCarloForTheMeasuredBicycles) {
-  int n = 0;
+// Every measured bicycle of the data set with a Measured.txt that has pendulum data (Silver's has
+// none), from its Measured.txt with the covariance of its parameters; one ctest entry each, so
+// that ctest -j spreads them.
+namespace {
+std::vector<std::string> measured_bicycles() {
+  std::vector<std::string> out;
   for (const auto& e : fs::directory_iterator(BIKESTAB_DATA_DIR "/bicycleparameters/bicycles")) {
     const std::string name = e.path().filename().string();
-    const fs::path p = e.path() / "RawData" / (name + "Measured.txt");
-    if (!fs::exists(p) || name == "Silver") continue;  // Silver's has no pendulum data
-    const files::UncertainParams u = files::read_measured_txt(slurp(p), name);
-    expect_first_order_matches_monte_carlo(name, u.realised, ParamUncertainty{u.std, u.covariance});
-    ++n;
+    if (fs::exists(e.path() / "RawData" / (name + "Measured.txt")) && name != "Silver") out.push_back(name);
   }
-  EXPECT_EQ(n, 12);
+  std::sort(out.begin(), out.end());
+  return out;
 }
+}  // namespace
+
+class MeasuredBicycleBand : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(MeasuredBicycleBand, FirstOrderWithinFivePercentOfMonteCarlo) {
+  const std::string& name = GetParam();
+  const fs::path p = fs::path(BIKESTAB_DATA_DIR "/bicycleparameters/bicycles") / name / "RawData" / (name + "Measured.txt");
+  const files::UncertainParams u = files::read_measured_txt(slurp(p), name);
+  expect_first_order_matches_monte_carlo(name, u.realised, ParamUncertainty{u.std, u.covariance});
+}
+
+INSTANTIATE_TEST_SUITE_P(MeasuredBicycles, MeasuredBicycleBand, ::testing::ValuesIn(measured_bicycles()),
+                         [](const ::testing::TestParamInfo<std::string>& tp) { return tp.param; });
+
+TEST(BandUncertainty, TheMeasuredBicyclesAreTwelve) { EXPECT_EQ(measured_bicycles().size(), 12u); }
 
 // The measured bicycles with riders (the rider presets, core/rider/combination_uncertainty.h):
 // first order through the combination's covariance J Sigma J^T; each Monte Carlo sample draws the
