@@ -5,9 +5,11 @@
 // The flags become the JSON fields of the API body and go through the same readers
 // (core/simulation_input.h), so the rules and limits are the API's; --json prints the bytes the
 // API answers.
+#include <initializer_list>
 #include <iostream>
 #include <map>
 #include <memory>
+#include <utility>
 
 #include "cli/command.h"
 #include "core/input.h"
@@ -38,13 +40,16 @@ void add_state_flags(CLI::App& cmd, StateFlags& s) {
   cmd.add_flag("--constant-speed", s.constant_speed, "rear wheel driven at constant spin (default: free rolling)");
 }
 
+// Sets j[name] to each given flag's value; absent flags stay absent (the reader's defaults apply).
+void put_given(json& j, std::initializer_list<std::pair<const char*, const NumberFlag*>> flags) {
+  for (const auto& [name, flag] : flags)
+    if (flag->given()) j[name] = flag->value;
+}
+
 json state_json(const StateFlags& s, double speed) {
   json j = {{"speed", speed}, {"setting", s.constant_speed ? "constant-speed" : "free-rolling"}};
   json initial = json::object();
-  if (s.roll.given()) initial["roll"] = s.roll.value;
-  if (s.steer.given()) initial["steer"] = s.steer.value;
-  if (s.roll_rate.given()) initial["roll_rate"] = s.roll_rate.value;
-  if (s.steer_rate.given()) initial["steer_rate"] = s.steer_rate.value;
+  put_given(initial, {{"roll", &s.roll}, {"steer", &s.steer}, {"roll_rate", &s.roll_rate}, {"steer_rate", &s.steer_rate}});
   j["initial"] = initial;
   return j;
 }
@@ -80,10 +85,8 @@ int simulate_command(const SimulateOptions& o) {
   FieldErrors errors;
   auto design = read_design_flags(o.design, errors);
   json j = state_json(o.state, o.speed);
-  if (o.duration.given()) j["duration"] = o.duration.value;
-  if (o.interval.given()) j["interval"] = o.interval.value;
-  if (o.tolerance.given()) j["tolerance"] = o.tolerance.value;
-  if (o.roll_limit.given()) j["roll_limit"] = o.roll_limit.value;
+  put_given(j, {{"duration", &o.duration}, {"interval", &o.interval}, {"tolerance", &o.tolerance},
+               {"roll_limit", &o.roll_limit}});
   if (o.no_linear) j["linear"] = false;
   json push = json::object();
   if (o.steer_torque.given()) push["steer_torque"] = push_profile(o, o.steer_torque.value);
@@ -135,7 +138,7 @@ int accelerations_command(const AccelerationsOptions& o) {
   FieldErrors errors;
   auto design = read_design_flags(o.design, errors);
   json j = state_json(o.state, o.speed);
-  if (o.steer_torque.given()) j["steer_torque"] = o.steer_torque.value;
+  put_given(j, {{"steer_torque", &o.steer_torque}});
   const auto request = read_accelerations(j, "", errors);
   errors.throw_if_any();
   if (o.out.json) {

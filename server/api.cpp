@@ -32,13 +32,10 @@ using nlohmann::json;
 // so that every broken field is reported at once.
 template <class More>
 Design design_of(const json& body, FieldErrors& errors, More&& more) {
-  std::optional<Bicycle> bicycle;
-  std::optional<Model> model;
-  if (body.contains("bicycle")) bicycle = read_bicycle(body["bicycle"], "bicycle", errors);
-  if (body.contains("model")) model = read_model(body["model"], "model", errors);
+  std::optional<Design> d = request_design(body, errors);
   more();
   errors.throw_if_any();
-  return make_design(std::move(*bicycle), model);
+  return std::move(*d);
 }
 
 Design design_of(const json& body, FieldErrors& errors) {
@@ -46,22 +43,6 @@ Design design_of(const json& body, FieldErrors& errors) {
 }
 
 // ---- Answers ----
-
-ApiReply ok(std::string body) {
-  return {200, std::move(body), "application/json", {}};
-}
-
-// A result of the pipeline, with X-Bikestab-Cache saying how the cache served it: "hit" when
-// nothing was computed, "miss" when something was (and stored); absent for results the cache
-// policy does not keep (core/pipeline.h).
-ApiReply answer(std::string body, const Workspace& ws) {
-  ApiReply r = ok(std::move(body));
-  if (ws.counts.misses > 0)
-    r.cache = "miss";
-  else if (ws.counts.hits > 0)
-    r.cache = "hit";
-  return r;
-}
 
 Workspace workspace(ApiContext& ctx) {
   return {&ctx.cache, &ctx.structures, {}};
@@ -183,6 +164,28 @@ constexpr Route kRoutes[] = {
 };
 
 }  // namespace
+
+std::optional<Design> request_design(const nlohmann::json& body, FieldErrors& errors) {
+  std::optional<Bicycle> bicycle;
+  std::optional<Model> model;
+  if (body.contains("bicycle")) bicycle = read_bicycle(body["bicycle"], "bicycle", errors);
+  if (body.contains("model")) model = read_model(body["model"], "model", errors);
+  if (!bicycle) return std::nullopt;
+  return make_design(std::move(*bicycle), model);
+}
+
+ApiReply ok(std::string body) {
+  return {200, std::move(body), "application/json", {}};
+}
+
+ApiReply answer(std::string body, const Workspace& ws) {
+  ApiReply r = ok(std::move(body));
+  if (ws.counts.misses > 0)
+    r.cache = "miss";
+  else if (ws.counts.hits > 0)
+    r.cache = "hit";
+  return r;
+}
 
 // The body as a JSON object, through core's input boundary. Unknown and missing fields go to
 // `errors`, to be reported with the errors of the fields that are there.

@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <functional>
 #include <initializer_list>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <span>
 #include <string>
@@ -66,5 +67,15 @@ std::string_view openapi_document();
 // text that is not a JSON object throws.
 nlohmann::json request_object(std::string_view body, std::initializer_list<std::string_view> required,
                               std::initializer_list<std::string_view> optional, FieldErrors& errors);
+// "bicycle" and "model" of a request body into a Design; nullopt (the errors in `errors`) when the
+// bicycle is absent or broken. A route reads its other fields into the same `errors`.
+std::optional<Design> request_design(const nlohmann::json& body, FieldErrors& errors);
+
+// A 200 with a JSON body.
+ApiReply ok(std::string body);
+// A result of the pipeline, with X-Bikestab-Cache saying how the cache served it: "hit" when
+// nothing was computed, "miss" when something was (and stored); absent for results the cache
+// policy does not keep (core/pipeline.h).
+ApiReply answer(std::string body, const Workspace& ws);
 
 }  // namespace bikestab::server

@@ -12,27 +12,13 @@ namespace {
 
 using nlohmann::json;
 
-// "bicycle" and "model" of a body (both optional when `required` is false).
-std::optional<Design> read_design(const json& body, FieldErrors& errors) {
-  std::optional<Bicycle> bicycle;
-  std::optional<Model> model;
-  if (body.contains("bicycle")) bicycle = read_bicycle(body["bicycle"], "bicycle", errors);
-  if (body.contains("model")) model = read_model(body["model"], "model", errors);
-  if (!bicycle) return std::nullopt;
-  return make_design(std::move(*bicycle), model);
-}
-
-ApiReply ok(std::string body) {
-  return {200, std::move(body), "application/json", {}};
-}
-
 ApiReply post_simulate(const ApiRequest& rq, ApiContext& ctx) {
   FieldErrors errors;
   const json body = request_object(rq.body, {"bicycle", "speed"},
                                 {"model", "setting", "initial", "push", "duration", "interval", "tolerance",
                                  "roll_limit", "linear"},
                                 errors);
-  const auto design = read_design(body, errors);
+  const auto design = request_design(body, errors);
   const auto request = read_simulation(body, "", errors);
   errors.throw_if_any();
   Workspace ws{&ctx.cache, &ctx.structures, {}};
@@ -42,7 +28,7 @@ ApiReply post_simulate(const ApiRequest& rq, ApiContext& ctx) {
 ApiReply post_accelerations(const ApiRequest& rq, ApiContext&) {
   FieldErrors errors;
   const json body = request_object(rq.body, {"bicycle", "speed"}, {"setting", "initial", "steer_torque"}, errors);
-  const auto design = read_design(body, errors);
+  const auto design = request_design(body, errors);
   const auto request = read_accelerations(body, "", errors);
   errors.throw_if_any();
   return ok(accelerations_json(*design, *request));
@@ -58,7 +44,7 @@ ApiReply post_fit(const ApiRequest& rq, ApiContext& ctx) {
   int order = 4;
   if (body.contains("order"))
     if (auto k = read_integer(body["order"], "order", 1, 8, errors)) order = static_cast<int>(*k);
-  const auto design = read_design(body, errors);
+  const auto design = request_design(body, errors);
   errors.throw_if_any();
   Workspace ws{&ctx.cache, &ctx.structures, {}};
   return ok(fit_json(*ts, order, design ? &*design : nullptr, ws));

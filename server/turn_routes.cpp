@@ -18,25 +18,11 @@ template <class More>
 Design turn_design(std::string_view text, std::initializer_list<std::string_view> required,
                    std::initializer_list<std::string_view> optional, More&& more) {
   FieldErrors errors;
-  json body = parse_json_text(text, limits::kMaxJsonDepth);
-  if (!body.is_object()) throw ValidationError({{"body", json_text(body), "must be a JSON object"}});
-  read_object(body, "", required, optional, errors);
-  std::optional<Bicycle> bicycle;
-  std::optional<Model> model;
-  if (body.contains("bicycle")) bicycle = read_bicycle(body["bicycle"], "bicycle", errors);
-  if (body.contains("model")) model = read_model(body["model"], "model", errors);
+  const json body = request_object(text, required, optional, errors);
+  std::optional<Design> d = request_design(body, errors);
   more(body, errors);
   errors.throw_if_any();
-  return make_design(std::move(*bicycle), model);
-}
-
-ApiReply answer(std::string body, const Workspace& ws) {
-  ApiReply r{200, std::move(body), "application/json", {}};
-  if (ws.counts.misses > 0)
-    r.cache = "miss";
-  else if (ws.counts.hits > 0)
-    r.cache = "hit";
-  return r;
+  return std::move(*d);
 }
 
 ApiReply post_turn(const ApiRequest& rq, ApiContext& ctx) {
