@@ -36,6 +36,7 @@ add_library(bikestab_core
   steer_axis_inertia.cpp
   loads/loads.cpp
   loads/loads_input.cpp
+  loads/load_field.cpp
   rider/yeadon.cpp
   rider/placement.cpp
   rider/dataset.cpp

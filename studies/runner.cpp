@@ -19,9 +19,9 @@ bool is_cancelled(const StudyOptions& o) {
   return o.cancelled && o.cancelled();
 }
 
-json variables_json(const StudySpec& spec, const Params& p) {
+json variables_json(const StudySpec& spec, const std::vector<double>& x) {
   json out = json::object();
-  for (const auto& v : spec.optimise.variables) out[std::string(kParamNames[v.parameter])] = p[v.parameter];
+  for (std::size_t i = 0; i < x.size(); ++i) out[spec.optimise.variables[i].name()] = x[i];
   return out;
 }
 
@@ -34,7 +34,7 @@ json errors_json(const std::vector<FieldError>& errors) {
 void run_optimise(const StudySpec& spec, const StudyOptions& options, DesignEvaluator& evaluate, StudySummary& s) {
   const OptimiseSpec& o = spec.optimise;
   const SpeedRange& range = spec.speed_range;
-  DesignRecord base{spec.base_params(), evaluate(spec.base_params()), {}, -1};
+  DesignRecord base{spec.base_params(), evaluate(spec.base_params()), {}, -1, spec.base_values(o.variables)};
   base.score = score(base.evaluation, o, range);
   s.base = std::move(base);
 
@@ -43,18 +43,18 @@ void run_optimise(const StudySpec& spec, const StudyOptions& options, DesignEval
   s.history_best.reserve(static_cast<std::size_t>(o.max_evaluations));
   s.history_merit.reserve(static_cast<std::size_t>(o.max_evaluations));
 
-  Params p = spec.base_params();
   Progress progress;
   progress.total = o.max_evaluations;
   progress.best = [&] { return design_summary(spec, *s.best); };
   auto merit = [&](std::span<const double> x) {
-    for (std::size_t i = 0; i < x.size(); ++i) p[o.variables[i].parameter] = x[i];
+    const Params p = spec.params_at(o.variables, x);
     Evaluation e = evaluate(p);
     const Score sc = score(e, o, range);
     const int index = s.evaluations++;
     s.history_objective.push_back(sc.objective);
     s.history_merit.push_back(sc.merit);
-    if (!s.best || better(sc, s.best->score)) s.best = DesignRecord{p, std::move(e), sc, index};
+    if (!s.best || better(sc, s.best->score))
+      s.best = DesignRecord{p, std::move(e), sc, index, std::vector<double>(x.begin(), x.end())};
     s.history_best.push_back(s.best->score.feasible ? s.best->score.objective : std::nullopt);
     if (options.on_progress) {
       progress.done = s.evaluations;
@@ -145,7 +145,7 @@ json design_report(const StudySpec& spec, const DesignRecord& d, int speeds) {
               {"parameters", params_to_json(d.params)},
               {"realisable", d.evaluation.realisable}};
   if (spec.kind == Kind::optimise || spec.kind == Kind::multistart) {
-    out["variables"] = variables_json(spec, d.params);
+    out["variables"] = variables_json(spec, d.values);
     out["objective"] = optional_json(d.score.objective);
     out["feasible"] = d.score.feasible;
     out["violation"] = d.score.violation;
@@ -190,7 +190,7 @@ MinimiseOptions minimise_options(const StudySpec& spec) {
   for (const auto& v : o.variables) {
     mo.lower.push_back(v.min);
     mo.upper.push_back(v.max);
-    mo.x0.push_back(spec.base_params()[v.parameter]);
+    mo.x0.push_back(spec.base_value(v));
   }
   mo.max_evaluations = o.max_evaluations;
   mo.seed = o.seed;
@@ -218,9 +218,7 @@ Evaluation DesignEvaluator::operator()(const Params& p) {
 SweepPoint sweep_point(const StudySpec& spec, std::size_t item, DesignEvaluator& evaluate) {
   SweepPoint pt;
   pt.values = spec.sweep.point(item);
-  Params p = spec.base_params();
-  for (std::size_t a = 0; a < pt.values.size(); ++a) p[spec.sweep.axes[a].parameter] = pt.values[a];
-  pt.evaluation = evaluate(p);
+  pt.evaluation = evaluate(spec.params_at(spec.sweep.axes, pt.values));
   return pt;
 }
 
@@ -240,7 +238,7 @@ json point_json(const StudySpec& spec, const SweepPoint& p) {
   json out = evaluation_to_json(p.evaluation);
   json values = json::object();
   for (std::size_t a = 0; a < spec.sweep.axes.size(); ++a)
-    values[std::string(kParamNames[spec.sweep.axes[a].parameter])] = p.values[a];
+    values[spec.sweep.axes[a].name()] = p.values[a];
   out["values"] = values;
   if (const auto length = point_stable_range(spec, p)) out["stable_range"] = *length;
   return out;
@@ -263,7 +261,7 @@ StudySummary run_study(const StudySpec& spec, const StudyOptions& options) {
 
 json design_summary(const StudySpec& spec, const DesignRecord& d) {
   json out = {{"evaluation", d.index >= 0 ? json(d.index) : json(nullptr)},
-              {"variables", variables_json(spec, d.params)},
+              {"variables", variables_json(spec, d.values)},
               {"objective", optional_json(d.score.objective)},
               {"feasible", d.score.feasible}};
   if (d.evaluation.realisable) {
@@ -302,7 +300,7 @@ json result_to_json(const StudySpec& spec, const StudySummary& s) {
   } else if (spec.kind == Kind::sample || spec.kind == Kind::multistart) {
     json vars = json::array();
     for (const auto& v : spec.kind == Kind::sample ? spec.sample.variables : spec.optimise.variables)
-      vars.push_back({{"parameter", kParamNames[v.parameter]}, {"min", v.min}, {"max", v.max}});
+      vars.push_back({{"parameter", v.name()}, {"min", v.min}, {"max", v.max}});
     out["variables"] = vars;
     if (spec.kind == Kind::sample) {
       out["sampling"] = {{"method", sampling::sampling_name(spec.sample.method)}, {"seed", spec.sample.seed}};
@@ -328,7 +326,7 @@ json result_to_json(const StudySpec& spec, const StudySummary& s) {
   } else {
     json axes = json::array();
     for (const auto& a : spec.sweep.axes)
-      axes.push_back({{"parameter", kParamNames[a.parameter]}, {"values", a.values}});
+      axes.push_back({{"parameter", a.name()}, {"values", a.values}});
     out["axes"] = axes;
     json points = json::array();
     for (const auto& p : s.points) points.push_back(point_json(spec, p));

@@ -57,6 +57,7 @@ struct DesignRecord {
   Evaluation evaluation;
   Score score;     // optimise only
   int index = -1;  // evaluation number (0-based); -1 for the base design
+  std::vector<double> values;  // optimise, multistart: the variables' values (a load's field is not in params)
 };
 
 struct SweepPoint {

@@ -19,14 +19,12 @@ std::optional<double> optional_number(const json& j, const char* key) {
 
 json values_json(const std::vector<Variable>& variables, const std::vector<double>& x) {
   json out = json::object();
-  for (std::size_t i = 0; i < variables.size(); ++i) out[std::string(kParamNames[variables[i].parameter])] = x[i];
+  for (std::size_t i = 0; i < variables.size(); ++i) out[variables[i].name()] = x[i];
   return out;
 }
 
 Params with_values(const StudySpec& spec, const std::vector<Variable>& variables, const std::vector<double>& x) {
-  Params p = spec.base_params();
-  for (std::size_t i = 0; i < variables.size(); ++i) p[variables[i].parameter] = x[i];
-  return p;
+  return spec.params_at(variables, x);
 }
 
 // The evaluation a point's JSON holds (evaluation_to_json's members; the errors are not needed).
@@ -105,15 +103,15 @@ std::optional<json> multistart_run(const StudySpec& spec, std::size_t item, Desi
   MinimiseOptions mo = minimise_options(spec);
   mo.x0 = start_values(spec, item);
   mo.seed = o.seed + item;
-  Params p = spec.base_params();
   std::optional<DesignRecord> best;
   int evaluations = 0;
   auto merit = [&](std::span<const double> x) {
-    for (std::size_t i = 0; i < x.size(); ++i) p[o.variables[i].parameter] = x[i];
+    const Params p = spec.params_at(o.variables, x);
     Evaluation e = evaluate(p);
     const Score sc = score(e, o, spec.speed_range);
     const int index = evaluations++;
-    if (!best || better(sc, best->score)) best = DesignRecord{p, std::move(e), sc, index};
+    if (!best || better(sc, best->score))
+      best = DesignRecord{p, std::move(e), sc, index, std::vector<double>(x.begin(), x.end())};
     if (on_evaluation) on_evaluation();
     return sc.merit;
   };
@@ -232,16 +230,16 @@ json ItemsAccumulator::finish() const {
   // them (evaluated again: the same bits).
   const OptimiseSpec& o = spec_.optimise;
   DesignEvaluator evaluate(spec_, nullptr);
-  DesignRecord base{spec_.base_params(), evaluate(spec_.base_params()), {}, -1};
+  DesignRecord base{spec_.base_params(), evaluate(spec_.base_params()), {}, -1, spec_.base_values(o.variables)};
   base.score = score(base.evaluation, o, spec_.speed_range);
   json out = {{"evaluations", evaluations_}, {"base", design_report(spec_, base, kResultSpeeds)}, {"best", nullptr},
               {"best_run", nullptr}, {"improvement", nullptr}};
   if (best_run_ < 0) return out;
   const json& b = best_run_json_.at("best");
   std::vector<double> x;
-  for (const auto& v : o.variables) x.push_back(b.at("variables").at(std::string(kParamNames[v.parameter])).get<double>());
+  for (const auto& v : o.variables) x.push_back(b.at("variables").at(v.name()).get<double>());
   const Params p = with_values(spec_, o.variables, x);
-  DesignRecord best{p, evaluate(p), {}, b.at("evaluation").get<int>()};
+  DesignRecord best{p, evaluate(p), {}, b.at("evaluation").get<int>(), x};
   best.score = score(best.evaluation, o, spec_.speed_range);
   json report = design_report(spec_, best, kResultSpeeds);
   report["run"] = best_run_;

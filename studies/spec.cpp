@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "core/input.h"
+#include "core/loads/loads_input.h"
 #include "studies/nlopt_adapter.h"
 
 namespace bikestab::studies {
@@ -22,11 +23,42 @@ bool object_with(const json& j, const std::string& field, std::initializer_list<
   return read_object(j, field, {}, allowed, errors, "study");
 }
 
-std::optional<std::size_t> parameter(const json& v, const std::string& field, Errors& errors) {
-  if (v.is_string())
-    if (const auto i = param_index(v.get<std::string>())) return i;
+// A load field's name ("loads[0].mass") read against the base's loads; `loads` is null when the
+// base could not be read (then only its spelling is checked).
+std::optional<Target> load_target(const std::string& name, const std::vector<loads::Load>* loads,
+                                  const std::string& field, Errors& errors) {
+  // Without the base, any of kMaxLoads symmetric loads: only the spelling is checked (the base's
+  // own errors say what is wrong with it).
+  const std::vector<loads::Load> any(loads ? 0 : loads::kMaxLoads);
+  const auto f = loads::read_load_field(name, loads ? *loads : any, field, errors);
+  if (!f) return std::nullopt;
+  Target t;
+  t.load = *f;
+  return t;
+}
+
+std::optional<Target> target_of(const json& v, const std::string& field, const std::vector<loads::Load>* loads,
+                                Errors& errors) {
+  if (v.is_string()) {
+    const std::string name = v.get<std::string>();
+    if (const auto i = param_index(name)) {
+      Target t;
+      t.parameter = *i;
+      return t;
+    }
+    if (loads::looks_like_load_field(name)) return load_target(name, loads, field, errors);
+  }
   errors.add(field, json_text(v), "must be the name of one of the 26 benchmark parameters (w, c, lam, ..., IFyy)");
   return std::nullopt;
+}
+
+// A load's mass is >= 0.
+bool check_target_value(const Target& t, double x, const std::string& field, const json& given, Errors& errors) {
+  if (t.load && t.load->quantity == loads::LoadQuantity::mass && x < 0) {
+    errors.add(field, json_text(given), "a load's mass must be >= 0 kg");
+    return false;
+  }
+  return true;
 }
 
 std::optional<Kind> kind_of(const json& v, Errors& errors) {
@@ -61,14 +93,15 @@ SpeedRange speed_range_of(const json& v, Errors& errors) {
   return r;
 }
 
-std::optional<Axis> axis_of(const json& a, const std::string& field, Errors& errors) {
+std::optional<Axis> axis_of(const json& a, const std::string& field, const std::vector<loads::Load>* loads,
+                            Errors& errors) {
   if (!object_with(a, field, {"parameter", "values", "from", "to", "steps"}, errors)) return std::nullopt;
   const std::size_t before = errors.size();
   Axis axis{};
   if (!a.contains("parameter")) {
     errors.add(field + ".parameter", "missing", "required field");
-  } else if (const auto p = parameter(a["parameter"], field + ".parameter", errors)) {
-    axis.parameter = *p;
+  } else if (const auto t = target_of(a["parameter"], field + ".parameter", loads, errors)) {
+    static_cast<Target&>(axis) = *t;
   }
   const bool list = a.contains("values");
   const bool range = a.contains("from") || a.contains("to") || a.contains("steps");
@@ -106,11 +139,17 @@ std::optional<Axis> axis_of(const json& a, const std::string& field, Errors& err
             k == *steps - 1 ? *to : *from + (*to - *from) * static_cast<double>(k) / static_cast<double>(*steps - 1));
     }
   }
+  if (errors.size() == before && list) {
+    for (std::size_t i = 0; i < axis.values.size(); ++i)
+      check_target_value(axis, axis.values[i], field + ".values[" + std::to_string(i) + "]", a["values"][i], errors);
+  } else if (errors.size() == before) {
+    check_target_value(axis, axis.values.front(), field + ".from", a["from"], errors);
+  }
   if (errors.size() != before) return std::nullopt;
   return axis;
 }
 
-SweepSpec sweep_of(const json& s, std::size_t max_points, Errors& errors) {
+SweepSpec sweep_of(const json& s, std::size_t max_points, const std::vector<loads::Load>* loads, Errors& errors) {
   SweepSpec out;
   if (!object_with(s, "sweep", {"axes"}, errors)) return out;
   if (!s.contains("axes")) {
@@ -123,11 +162,12 @@ SweepSpec sweep_of(const json& s, std::size_t max_points, Errors& errors) {
     return out;
   }
   for (std::size_t i = 0; i < axes.size(); ++i)
-    if (auto a = axis_of(axes[i], "sweep.axes[" + std::to_string(i) + "]", errors)) out.axes.push_back(std::move(*a));
+    if (auto a = axis_of(axes[i], "sweep.axes[" + std::to_string(i) + "]", loads, errors))
+      out.axes.push_back(std::move(*a));
   if (out.axes.size() != axes.size()) return out;
   for (std::size_t i = 1; i < out.axes.size(); ++i)
     for (std::size_t k = 0; k < i; ++k)
-      if (out.axes[i].parameter == out.axes[k].parameter)
+      if (out.axes[i].same_target(out.axes[k]))
         errors.add("sweep.axes[" + std::to_string(i) + "].parameter", json_text(axes[i]["parameter"]),
                    "must differ from sweep.axes[" + std::to_string(k) + "].parameter");
   if (const std::size_t n = out.points(); n > max_points)
@@ -146,8 +186,10 @@ std::optional<Objective> objective_of(const json& v, const std::string& field, E
   return std::nullopt;
 }
 
-std::vector<Variable> variables_of(const json& vars, const std::string& section, const Params* base_inside,
-                                   Errors& errors) {
+// `base`: the spec with its base design read (null when it could not be); `base_inside`: the
+// base's values must lie inside the bounds (an optimisation starts there).
+std::vector<Variable> variables_of(const json& vars, const std::string& section, const StudySpec* base,
+                                   bool base_inside, Errors& errors) {
   std::vector<Variable> out;
   if (!vars.is_object() || vars.empty()) {
     errors.add(section + ".variables", json_text(vars),
@@ -158,12 +200,18 @@ std::vector<Variable> variables_of(const json& vars, const std::string& section,
     std::string field = section;
     field += ".variables.";
     field += name;
-    const auto idx = param_index(name);
-    if (!idx) {
+    Variable var;
+    if (const auto idx = param_index(name)) {
+      var.parameter = *idx;
+    } else if (loads::looks_like_load_field(name)) {
+      const auto t = load_target(name, base ? &base->loads : nullptr, field, errors);
+      if (!t) continue;
+      static_cast<Target&>(var) = *t;
+    } else {
       errors.add(field, json_text(bounds), "unknown parameter (expected one of the 26 benchmark parameters)");
       continue;
     }
-    if (std::any_of(out.begin(), out.end(), [&](const Variable& v) { return v.parameter == *idx; })) {
+    if (std::any_of(out.begin(), out.end(), [&](const Variable& v) { return v.same_target(var); })) {
       errors.add(field, json_text(bounds), "given twice (lam and lambda are the same parameter)");
       continue;
     }
@@ -178,16 +226,19 @@ std::vector<Variable> variables_of(const json& vars, const std::string& section,
       errors.add(field + ".max", json_text(bounds["max"]), "must be > " + field + ".min (" + format_number(*lo) + ")");
       continue;
     }
-    const double x0 = base_inside ? (*base_inside)[*idx] : *lo;
+    if (!check_target_value(var, *lo, field + ".min", bounds["min"], errors)) continue;
+    const double x0 = base_inside && base ? base->base_value(var) : *lo;
     if (!(x0 >= *lo && x0 <= *hi)) {
       errors.add(field, json_text(bounds),
                  "the base design's value " + format_number(x0) +
                      " must lie inside [min, max]: the optimisation starts there");
       continue;
     }
-    out.push_back({*idx, *lo, *hi});
+    var.min = *lo;
+    var.max = *hi;
+    out.push_back(var);
   }
-  std::sort(out.begin(), out.end(), [](const Variable& a, const Variable& b) { return a.parameter < b.parameter; });
+  std::sort(out.begin(), out.end(), target_before);
   return out;
 }
 
@@ -219,7 +270,7 @@ std::vector<Constraint> constraints_of(const json& cs, const std::string& sectio
 
 // "optimise", or "multistart" (whose runs start from a sample, not from the base design, and
 // which also has "starts" and "sampling").
-OptimiseSpec optimise_of(const json& o, const std::string& section, const Params& base, StartsSpec* starts,
+OptimiseSpec optimise_of(const json& o, const std::string& section, const StudySpec& base, StartsSpec* starts,
                          Errors& errors) {
   OptimiseSpec out;
   out.algorithm = default_algorithm();
@@ -236,7 +287,7 @@ OptimiseSpec optimise_of(const json& o, const std::string& section, const Params
   if (!o.contains("variables")) {
     errors.add(section + ".variables", "missing", "required field");
   } else {
-    out.variables = variables_of(o["variables"], section, starts ? nullptr : &base, errors);
+    out.variables = variables_of(o["variables"], section, &base, starts == nullptr, errors);
   }
   if (o.contains("objective"))
     if (const auto obj = objective_of(o["objective"], section + ".objective", errors)) out.objective = *obj;
@@ -281,13 +332,13 @@ OptimiseSpec optimise_of(const json& o, const std::string& section, const Params
   return out;
 }
 
-SampleSpec sample_of(const json& o, std::size_t max_points, Errors& errors) {
+SampleSpec sample_of(const json& o, std::size_t max_points, const StudySpec* base, Errors& errors) {
   SampleSpec out;
   if (!object_with(o, "sample", {"variables", "sampling", "designs", "seed", "objective", "best"}, errors)) return out;
   if (!o.contains("variables")) {
     errors.add("sample.variables", "missing", "required field");
   } else {
-    out.variables = variables_of(o["variables"], "sample", nullptr, errors);
+    out.variables = variables_of(o["variables"], "sample", base, false, errors);
     if (out.variables.size() > sampling::kMaxSobolDimensions)
       errors.add("sample.variables", std::to_string(out.variables.size()) + " variables", "at most 26");
   }
@@ -319,6 +370,23 @@ std::string kind_name(Kind k) {
     case Kind::optimise: break;
   }
   return "optimise";
+}
+
+std::string Target::name() const {
+  return load ? loads::load_field_name(*load) : std::string(kParamNames[parameter]);
+}
+
+bool target_before(const Target& a, const Target& b) {
+  if (a.load.has_value() != b.load.has_value()) return !a.load;
+  return a.load ? *a.load < *b.load : a.parameter < b.parameter;
+}
+
+double StudySpec::base_value(const Target& t) const {
+  return t.load ? loads::load_field_value(loads, *t.load) : base_params()[t.parameter];
+}
+
+Params StudySpec::with_loads(const std::vector<loads::Load>& l) const {
+  return loads::add_loads(unloaded, l, "base.loads");
 }
 
 std::vector<double> scale_to_bounds(const std::vector<Variable>& variables, const std::vector<double>& u) {
@@ -405,6 +473,21 @@ StudySpec parse_study_spec(const json& j, std::size_t max_grid_points) {
                  "convert` turns a sevilla bicycle into one)");
     else
       base_ok = true;
+    if (base_ok) {
+      // The bicycle before its loads and the loads, read by the same boundary: the base's
+      // parameters are add_loads of them (read_bicycle_additions), so a point's are too.
+      s.unloaded = s.base_params();
+      if (j["base"].is_object() && j["base"].contains("loads")) {
+        json bare = j["base"];
+        bare.erase("loads");
+        FieldErrors again;
+        const auto b0 = read_bicycle(bare, "base", again);
+        const auto l = loads::read_loads(j["base"]["loads"], "base.loads", again);
+        again.throw_if_any();
+        s.unloaded = std::get<Params>(b0->params);
+        s.loads = *l;
+      }
+    }
   }
   if (j.contains("model"))
     if (const auto m = read_model(j["model"], "model", errors)) s.model = *m;
@@ -420,12 +503,12 @@ StudySpec parse_study_spec(const json& j, std::size_t max_grid_points) {
     if (!j.contains(section)) {
       errors.add(section, "missing", "required for a study of kind \"" + section + "\"");
     } else if (*kind == Kind::sweep) {
-      s.sweep = sweep_of(j["sweep"], max_grid_points, errors);
+      s.sweep = sweep_of(j["sweep"], max_grid_points, base_ok ? &s.loads : nullptr, errors);
     } else if (*kind == Kind::sample) {
-      s.sample = sample_of(j["sample"], max_grid_points, errors);
+      s.sample = sample_of(j["sample"], max_grid_points, base_ok ? &s : nullptr, errors);
     } else if (base_ok) {
       const bool multistart = *kind == Kind::multistart;
-      s.optimise = optimise_of(j[section], section, s.base_params(), multistart ? &s.starts : nullptr, errors);
+      s.optimise = optimise_of(j[section], section, s, multistart ? &s.starts : nullptr, errors);
       if (multistart && s.starts.count > 0 && s.optimise.variables.size() > sampling::kMaxSobolDimensions)
         errors.add("multistart.variables", std::to_string(s.optimise.variables.size()), "at most 26");
       // One process runs every start: all their evaluations together within one optimisation's
@@ -450,12 +533,12 @@ json spec_to_json(const StudySpec& s) {
   if (!s.name.empty()) j["name"] = s.name;
   if (s.kind == Kind::sweep) {
     json axes = json::array();
-    for (const auto& a : s.sweep.axes) axes.push_back({{"parameter", kParamNames[a.parameter]}, {"values", a.values}});
+    for (const auto& a : s.sweep.axes) axes.push_back({{"parameter", a.name()}, {"values", a.values}});
     j["sweep"] = {{"axes", axes}};
   } else if (s.kind == Kind::sample) {
     const SampleSpec& o = s.sample;
     json vars = json::object();
-    for (const auto& v : o.variables) vars[std::string(kParamNames[v.parameter])] = {{"min", v.min}, {"max", v.max}};
+    for (const auto& v : o.variables) vars[v.name()] = {{"min", v.min}, {"max", v.max}};
     j["sample"] = {{"variables", vars},
                    {"sampling", sampling::sampling_name(o.method)},
                    {"designs", o.designs},
@@ -465,7 +548,7 @@ json spec_to_json(const StudySpec& s) {
   } else {
     const OptimiseSpec& o = s.optimise;
     json vars = json::object();
-    for (const auto& v : o.variables) vars[std::string(kParamNames[v.parameter])] = {{"min", v.min}, {"max", v.max}};
+    for (const auto& v : o.variables) vars[v.name()] = {{"min", v.min}, {"max", v.max}};
     json cons = json::object();
     for (const auto& c : o.constraints) {
       json b = json::object();

@@ -24,17 +24,21 @@
 // Parsing checks everything once and throws ValidationError naming each broken field
 // (dotted paths from the document root, e.g. "optimise.variables.c.min"), its value and the
 // rule. The parsed spec is normalised (defaults filled in, variables in the order of the 26
-// parameters), and spec_to_json() of it is the canonical form that is stored and replayed.
+// parameters, then load fields), and spec_to_json() of it is the canonical form that is stored
+// and replayed. Wherever a parameter is named (an axis's "parameter", a variable's name), a
+// field of one of the base's loads may be too: "loads[0].mass", "loads[1].position.x" (Target).
 #pragma once
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "core/design.h"
 #include "core/limits.h"
+#include "core/loads/load_field.h"
 #include "core/sampling/designs.h"
 
 namespace bikestab::studies {
@@ -64,14 +68,25 @@ struct SpeedRange {
   double from = 0, to = 10;  // m/s, 0 <= from < to <= limits::kMaxSpeed
 };
 
-struct Axis {
-  std::size_t parameter;  // index into kParamNames
+// What a sweep axis or a study variable sets: one of the 26 benchmark parameters of the base
+// design, or a field of one of the base's added loads ("loads[0].mass", core/loads/load_field.h;
+// docs/STUDIES.md, "Loads as study variables").
+struct Target {
+  std::size_t parameter = 0;             // index into kParamNames (when !load)
+  std::optional<loads::LoadField> load;  // a load's mass or position
+  std::string name() const;              // "c", "loads[0].position.x"
+  bool same_target(const Target& o) const { return load == o.load && (load || parameter == o.parameter); }
+};
+// The order of a normalised spec: the parameters in the order of the 26, then the load fields
+// (by load, then mass, position.x, position.z).
+bool target_before(const Target& a, const Target& b);
+
+struct Axis : Target {
   std::vector<double> values;
 };
 
-struct Variable {
-  std::size_t parameter;  // index into kParamNames
-  double min, max;
+struct Variable : Target {
+  double min = 0, max = 0;
 };
 
 struct Constraint {
@@ -80,7 +95,7 @@ struct Constraint {
 };
 
 struct SweepSpec {
-  std::vector<Axis> axes;      // 1 to 26, distinct parameters; the first varies slowest
+  std::vector<Axis> axes;      // 1 to 26, distinct targets; the first varies slowest
   std::size_t points() const;  // the product of the axes' lengths (SIZE_MAX when it overflows)
   // The values of grid point `item` (0 <= item < points()), one per axis: item's digits in the
   // mixed radix of the axes' lengths, the last axis fastest.
@@ -88,7 +103,7 @@ struct SweepSpec {
 };
 
 struct OptimiseSpec {
-  std::vector<Variable> variables;  // ascending parameter index
+  std::vector<Variable> variables;  // in target_before order
   Objective objective = Objective::stable_range;
   std::vector<Constraint> constraints;  // at most one per quantity, in Quantity order
   std::string algorithm;                // NLopt name without the NLOPT_ prefix, e.g. "LN_SBPLX"
@@ -103,7 +118,7 @@ inline constexpr int kMaxBestDesigns = 100;
 
 // Sampled designs: `designs` points of a seeded sample over the variables' bounds.
 struct SampleSpec {
-  std::vector<Variable> variables;  // ascending parameter index; the base's value need not lie inside
+  std::vector<Variable> variables;  // in target_before order; the base's value need not lie inside
   sampling::Sampling method = sampling::Sampling::sobol;
   std::int64_t designs = 0;
   std::uint64_t seed = 0;
@@ -128,6 +143,41 @@ struct StudySpec {
   Model model = Model::closed_form;
 
   const Params& base_params() const { return std::get<Params>(base.params); }
+  // The bicycle before its added loads (with its rider, if any) and the loads (base.loads): a
+  // point that sets a load field is add_loads(unloaded, the loads with its values), the design
+  // boundary's combination (core/loads/loads.h); without loads, unloaded is base_params().
+  Params unloaded;
+  std::vector<loads::Load> loads;
+
+  // The base design's value of a target (a parameter, or a field of one of its loads).
+  double base_value(const Target& t) const;
+  template <class T>
+  std::vector<double> base_values(const std::vector<T>& targets) const {
+    std::vector<double> x;
+    x.reserve(targets.size());
+    for (const auto& t : targets) x.push_back(base_value(t));
+    return x;
+  }
+  // The parameters of the base design with targets[i] set to x[i]: first the load fields (the
+  // loads combined into the bicycle before them), then the parameters (which set the parameter
+  // of the combined bicycle, as they do for a base with loads and no load variable).
+  template <class T>
+  Params params_at(const std::vector<T>& targets, std::span<const double> x) const {
+    Params p = base_params();
+    bool any_load = false;
+    for (const auto& t : targets) any_load = any_load || t.load.has_value();
+    if (any_load) {
+      std::vector<loads::Load> l = loads;
+      for (std::size_t i = 0; i < targets.size(); ++i)
+        if (targets[i].load) loads::set_load_field(l, *targets[i].load, x[i]);
+      p = with_loads(l);
+    }
+    for (std::size_t i = 0; i < targets.size(); ++i)
+      if (!targets[i].load) p[targets[i].parameter] = x[i];
+    return p;
+  }
+  // add_loads(unloaded, l): the loads of the base with some fields changed.
+  Params with_loads(const std::vector<loads::Load>& l) const;
   // The design of parameters `p` (the base with some parameters changed) under the spec's model.
   Design design(const Params& p) const { return {{{}, p}, model}; }
   SpeedRange speed_range;
