@@ -70,3 +70,5 @@ target_compile_definitions(bicycleparameters_test PRIVATE BIKESTAB_DATA_DIR="${P
 bikestab_add_test(band_uncertainty_test SOURCES band_uncertainty_test.cpp LIBS bikestab::core)
 target_compile_definitions(band_uncertainty_test PRIVATE BIKESTAB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 bikestab_add_test(rider_test SOURCES rider_test.cpp loads_test.cpp LIBS bikestab::core)
+bikestab_add_test(load_studies_test SOURCES load_studies_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
+add_dependencies(load_studies_test bikestab)  # runs `bikestab study` (whole and in shards)
