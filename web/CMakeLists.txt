@@ -65,7 +65,7 @@ if(BIKESTAB_BUILD_TESTS)
   # Browser tests: headless Debian chromium driven by playwright-core, each against a real
   # `bikestab serve` on a free loopback port with a temporary database.
   set(web_tests benchmark_band edit_trail invalid_input narrow_band compare_export study turn_map simulation
-    bicycleparameters_import loads)
+    bicycleparameters_import loads load_study)
   foreach(t IN LISTS web_tests)
     add_test(NAME web_${t} COMMAND ${BIKESTAB_NODE} ${CMAKE_SOURCE_DIR}/tests/web/${t}.test.mjs)
     set_tests_properties(web_${t} PROPERTIES

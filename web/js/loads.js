@@ -55,6 +55,17 @@ export class Loads {
     return this.errors.size > 0;
   }
 
+  // A study's value of a load's field ("loads[0].mass", "loads[1].position.x", docs/STUDIES.md):
+  // written into the list (without onChange: the caller analyses). False when there is no such load.
+  setField(name, value) {
+    const m = /^loads\[(\d+)\]\.(mass|position\.x|position\.z)$/.exec(name);
+    const l = m && this.items[Number(m[1])];
+    if (!l) return false;
+    l[{ mass: 'mass', 'position.x': 'x', 'position.z': 'z' }[m[2]]] = value;
+    this.render();
+    return true;
+  }
+
   render() {
     this.list.innerHTML = '';
     this.items.forEach((l, i) => {

@@ -530,7 +530,8 @@ async function start() {
       parametrisation: state.parametrisation, speeds: { ...state.speeds }, hasErrors: state.localErrors.size > 0 }),
     loadDesign: (name, params) => setBicycle({ name, parametrisation: 'benchmark', parameters: params })
       .then(() => { state.edited = true; $('bike-modified').hidden = false; }),
-    compare: (label, params, about) => setCompare(label, currentBicycle(params, 'benchmark'), params, about),
+    compare: (label, params, about, bicycle) => setCompare(label, bicycle || currentBicycle(params, 'benchmark'), params, about),
+    setLoadField: (name, value) => Boolean(loads && loads.setField(name, value)),
     fieldError: (name, message) => setFieldError(name, message),
   });
   turns = new TurnsPanel({ current: () => ({ bicycle: currentBicycle(), hasErrors: state.localErrors.size > 0 }) });
@@ -555,7 +556,7 @@ async function start() {
     cmp.append(new Option(`preset ${p.name}`, `preset:${p.name}`));
   }
   await loadPreset(state.presets.some((p) => p.name === 'benchmark') ? 'benchmark' : state.presets[0].name);
-  loads = new Loads($('loads'), () => scheduleAnalyse(300));
+  loads = new Loads($('loads'), () => { scheduleAnalyse(300); studies.renderRows(); });  // the study form lists the loads' fields
   studies.init();  // after the first bicycle: the default bounds are taken from it
 }
 

@@ -18,8 +18,28 @@ const DEFAULT_OBJECTIVES = ['stable_range', 'weave_speed', 'capsize_speed'];
 const MINIMISED = new Set(['weave_speed']);  // the others are maximised (studies/spec.h)
 
 function labelOf(name) {
+  const m = LOAD_FIELD.exec(name);
+  if (m) return `Load ${Number(m[1]) + 1} ${LOAD_LABELS[m[2]]} (${name})`;
   const f = FIELD_BY_NAME[name];
   return f ? `${f.label} (${name === 'lam' ? 'λ, °' : name})` : name;
+}
+
+// The fields of the bicycle's loads a study can vary (docs/STUDIES.md, "Loads as study
+// variables"): loads[i].mass, loads[i].position.x, loads[i].position.z.
+const LOAD_FIELD = /^loads\[(\d+)\]\.(mass|position\.x|position\.z)$/;
+const LOAD_LABELS = { mass: 'mass [kg]', 'position.x': 'x [m]', 'position.z': 'z [m]' };
+
+function loadTargets(bicycle) {
+  return (bicycle?.loads || []).flatMap((_, i) => Object.keys(LOAD_LABELS).map((f) => `loads[${i}].${f}`));
+}
+
+// The bicycle's value of a load field (undefined when it has no such load).
+function loadValue(name, bicycle) {
+  const m = LOAD_FIELD.exec(name);
+  const l = m && bicycle?.loads?.[Number(m[1])];
+  if (!l) return undefined;
+  if (m[2] === 'mass') return l.mass;
+  return m[2] === 'position.x' ? l.position[0] : l.position[l.position.length - 1];
 }
 
 // Value shown in the bounds inputs: degrees for lam, like the editor.
@@ -104,9 +124,10 @@ export class Studies {
 
   // A variable (or axis) for `name` with bounds at half and one and a half times its value.
   defaultRow(name, cur) {
-    const v = cur[name] ?? 0;
-    const lo = v === 0 ? -0.1 : Math.min(v * 0.5, v * 1.5);
-    const hi = v === 0 ? 0.1 : Math.max(v * 0.5, v * 1.5);
+    const v = cur[name] ?? loadValue(name, this.host.current().bicycle) ?? 0;
+    const mass = /\.mass$/.test(name);  // a load's mass: >= 0
+    const lo = mass ? 0 : v === 0 ? -0.1 : Math.min(v * 0.5, v * 1.5);
+    const hi = mass ? Math.max(2 * v, 10) : v === 0 ? 0.1 : Math.max(v * 0.5, v * 1.5);
     const r4 = (x) => Number(x.toPrecision(4));
     return this.kind() !== 'sweep'
       ? { name, min: r4(lo), max: r4(hi) }
@@ -137,7 +158,7 @@ export class Studies {
       tr.dataset.index = String(i);
       const sel = document.createElement('select');
       sel.className = 'var-name';
-      for (const n of NAMES) sel.append(new Option(labelOf(n), n));
+      for (const n of [...NAMES, ...loadTargets(this.host.current().bicycle)]) sel.append(new Option(labelOf(n), n));
       sel.value = row.name;
       sel.addEventListener('change', () => {
         this.rows[i] = this.defaultRow(sel.value, this.host.current().params);
@@ -279,13 +300,13 @@ export class Studies {
       for (const err of e.errors) {
         const f = String(err.field || '');
         const text = `${err.message} (got ${err.value})`;
-        const v = /^optimise\.variables\.(\w+)\.(min|max)$/.exec(f);
+        const v = /^(?:optimise|sample)\.variables\.(.+?)(?:\.(min|max))?$/.exec(f);
         if (v) {
           const i = this.rows.findIndex((r) => r.name === v[1]);
-          if (i >= 0 && this.rowError(i, v[2], text)) continue;
+          if (i >= 0 && this.rowError(i, v[2] || 'min', text)) continue;
         }
-        const a = /^sweep\.axes\[(\d+)\]\.(from|to|steps|values)$/.exec(f);
-        if (a && this.rowError(Number(a[1]), a[2] === 'values' ? 'from' : a[2], text)) continue;
+        const a = /^sweep\.axes\[(\d+)\]\.(from|to|steps|values(?:\[\d+\])?|parameter)$/.exec(f);
+        if (a && this.rowError(Number(a[1]), ['from', 'to', 'steps'].includes(a[2]) ? a[2] : 'from', text)) continue;
         const base = /^base\.(?:parameters\.|overrides\.)?(\w+)$/.exec(f);
         if (base && this.host.fieldError(base[1], text)) continue;
         general.push(`${f}: ${text}`);
@@ -390,12 +411,23 @@ export class Studies {
 
   // ---- optimisation result ----
 
-  // The best design's 26 parameters (the result's best.parameters; the base where none).
+  // The best design as the editor holds it: its 26 parameters (the result's best.parameters;
+  // the base where none) and, in this.bestLoads, the load fields it varied. A base with loads:
+  // the editor's parameters (before the loads) with the parameter variables, since
+  // best.parameters have the loads combined in already.
   bestParams(r) {
-    if (Array.isArray(r.best)) return { ...this.job.base.params, ...(r.best[0]?.values || {}) };  // a sample
-    const best = r.best || {};
-    if (best.parameters) return { ...best.parameters };
-    return { ...this.job.base.params, ...(best.variables || {}) };
+    const base = this.job.base;
+    const best = Array.isArray(r.best) ? { values: r.best[0]?.values } : (r.best || {});  // a sample: its first
+    const values = best.values || best.variables || {};
+    this.bestLoads = Object.fromEntries(Object.entries(values).filter(([k]) => LOAD_FIELD.test(k)));
+    const params = Object.fromEntries(Object.entries(values).filter(([k]) => NAMES.includes(k)));
+    if (best.parameters && !base.bicycle?.loads) return { ...best.parameters };
+    return { ...base.params, ...params };
+  }
+
+  // The best design's load fields into the editor's list of loads.
+  applyBestLoads() {
+    for (const [k, v] of Object.entries(this.bestLoads || {})) this.host.setLoadField?.(k, v);
   }
 
   showOptimise(r) {
@@ -440,6 +472,15 @@ export class Studies {
       const rel = base[n] !== 0 ? ` (${fmt((100 * (best[n] - base[n])) / Math.abs(base[n]), 3)} %)` : '';
       tr.insertCell().textContent = `${f.degrees ? fmt(((best[n] - base[n]) * 180) / Math.PI, 4) : fmt(best[n] - base[n], 4)}${rel}`;
     }
+    for (const [n, v] of Object.entries(this.bestLoads || {})) {
+      const b = loadValue(n, this.job.base.bicycle);
+      if (b === v) continue;
+      const tr = body.insertRow();
+      tr.insertCell().textContent = labelOf(n);
+      tr.insertCell().textContent = fmt(b);
+      tr.insertCell().textContent = fmt(v);
+      tr.insertCell().textContent = fmt(v - b, 4);
+    }
     if (!body.rows.length) body.insertRow().insertCell().textContent = 'no parameter changed';
     this.drawConvergence(r);
   }
@@ -479,14 +520,17 @@ export class Studies {
 
   loadBest() {
     if (!this.best) return;
+    this.applyBestLoads();
     this.host.loadDesign(`${this.job.base.name} (study best)`, this.best);
   }
 
   compareBest() {
     if (!this.best) return;
-    // The best design goes into the editor, the base becomes the comparison.
+    // The best design goes into the editor, the base (with its own loads) becomes the comparison.
+    this.applyBestLoads();
     this.host.loadDesign(`${this.job.base.name} (study best)`, this.best)
-      .then(() => this.host.compare('base', this.job.base.params, `the study's base design (${this.job.base.name})`));
+      .then(() => this.host.compare('base', this.job.base.params, `the study's base design (${this.job.base.name})`,
+        this.job.base.bicycle));
   }
 
   // ---- sweep result ----
@@ -526,6 +570,6 @@ export class Studies {
     const best = r.best ? Object.entries(r.best.values).map(([k, v]) => `${k} = ${show6(k, v)}`).join(', ') : null;
     $('study-summary').textContent = `${r.evaluations} designs evaluated${unrealisable ? ` (${unrealisable} unrealisable, grey)` : ''}.`
       + (best ? ` Widest band: ${fmt(r.best.stable_range, 5)} m/s at ${best}.` : '');
-    this.best = r.best ? { ...this.job.base.params, ...r.best.values } : null;
+    this.best = r.best ? this.bestParams(r) : null;
   }
 }
