@@ -28,7 +28,9 @@ struct LoadField {
   std::size_t load = 0;  // index into the design's loads
   LoadQuantity quantity = LoadQuantity::mass;
   friend bool operator==(const LoadField&, const LoadField&) = default;
-  friend auto operator<=>(const LoadField&, const LoadField&) = default;
+  friend bool operator<(const LoadField& a, const LoadField& b) {
+    return a.load != b.load ? a.load < b.load : a.quantity < b.quantity;
+  }
 };
 
 // True when `name` is spelt as a load field ("loads[" ...), well formed or not: the caller reads
