@@ -72,3 +72,4 @@ target_compile_definitions(band_uncertainty_test PRIVATE BIKESTAB_DATA_DIR="${PR
 bikestab_add_test(rider_test SOURCES rider_test.cpp loads_test.cpp LIBS bikestab::core)
 bikestab_add_test(load_studies_test SOURCES load_studies_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
 add_dependencies(load_studies_test bikestab)  # runs `bikestab study` (whole and in shards)
+target_compile_definitions(load_studies_test PRIVATE BIKESTAB_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples/studies")

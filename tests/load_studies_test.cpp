@@ -316,6 +316,36 @@ TEST(LoadStudySweep, DesignsThatDifferOnlyInALoadHaveTheirOwnCacheRows) {
   EXPECT_EQ(cache.committed_rows(), 12);
 }
 
+// The example of docs/STUDIES.md ("Loads as study variables"): its figures, to the 4 decimals
+// printed, and each point the design through the input.
+TEST(LoadStudySweep, TheDocumentedChildSeatExample) {
+  std::ifstream in(std::string(BIKESTAB_EXAMPLES_DIR) + "/child-seat.json");
+  const json doc = json::parse(in);
+  const StudyRun r = run(doc);
+  ASSERT_EQ(r.summary.points.size(), 8u);
+  for (const SweepPoint& pt : r.summary.points) {
+    json b = doc["base"];
+    set_field(b, "loads[0].mass", pt.values[0]);
+    set_field(b, "loads[0].position.z", pt.values[1]);
+    expect_same_bits(pt.evaluation, direct(params_of(b), Model::closed_form, r.spec.speed_range), "example");
+  }
+  auto at = [&](double mass, double z) -> const json& {
+    for (const json& p : r.result["points"])
+      if (p["values"]["loads[0].mass"] == mass && p["values"]["loads[0].position.z"] == z) return p;
+    static const json none;
+    ADD_FAILURE() << mass << " " << z;
+    return none;
+  };
+  EXPECT_NEAR(at(30, -0.8)["weave_speed"].get<double>(), 4.7569, 5e-5);
+  EXPECT_NEAR(at(30, -0.8)["capsize_speed"].get<double>(), 5.2689, 5e-5);
+  EXPECT_NEAR(at(30, -0.8)["stable_range"].get<double>(), 0.512, 5e-4);
+  EXPECT_NEAR(at(30, -1.1)["weave_speed"].get<double>(), 4.4677, 5e-5);
+  EXPECT_NEAR(at(30, -1.1)["capsize_speed"].get<double>(), 5.2613, 5e-5);
+  // No seat: the benchmark's band.
+  EXPECT_NEAR(r.result["best"]["stable_range"].get<double>(), 1.7319, 5e-5);
+  EXPECT_EQ(r.result["best"]["values"]["loads[0].mass"], 0.0);
+}
+
 // ---- Optimisation ----
 
 // Where along the rack a 10 kg child seat lowers the weave speed most: a 1-D optimisation over
