@@ -73,3 +73,5 @@ bikestab_add_test(rider_test SOURCES rider_test.cpp loads_test.cpp LIBS bikestab
 bikestab_add_test(load_studies_test SOURCES load_studies_test.cpp LIBS bikestab::server PkgConfig::HTTPLIB)
 add_dependencies(load_studies_test bikestab)  # runs `bikestab study` (whole and in shards)
 target_compile_definitions(load_studies_test PRIVATE BIKESTAB_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples/studies")
+bikestab_add_test(rider_uncertainty_test SOURCES rider_uncertainty_test.cpp LIBS bikestab::core)
+add_dependencies(rider_uncertainty_test bikestab)  # runs the CLI

@@ -1,20 +1,26 @@
 // How sure a band is (core/band_uncertainty.h): the first-order standard deviations of the weave
 // and capsize speeds (through the analytic sensitivities) within 5% of Monte Carlo with 1e5
 // samples, for every measured bicycle of BicycleParameters' data set computed from its
-// Measured.txt with the covariance of its parameters; Monte Carlo is reproducible by its seed and
-// counts the samples it skips.
+// Measured.txt with the covariance of its parameters, and for the seven rider presets (the
+// bicycle's uncertainty through the lumping of the rider, each MC sample the bicycle drawn and the
+// rider combined); one ctest entry per case. Monte Carlo is reproducible by its seed and counts the
+// samples it skips.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <vector>
 
 #include "core/band_uncertainty.h"
 #include "core/canonical.h"
 #include "core/files/bp_bicycle.h"
 #include "core/input.h"
 #include "core/pipeline.h"
+#include "core/presets.h"
+#include "core/rider/dataset.h"
 #include "tests/slurp.h"
 
 namespace fs = std::filesystem;
@@ -63,17 +69,63 @@ void expect_first_order_matches_monte_carlo(const std::string& what, const Param
 
 }  // namespace
 
-TEST(BandUncertainty, FirstOrderWithinFivePercentOfMonteCarloForTheMeasuredBicycles) {
-  int n = 0;
+// Every measured bicycle of the data set with a Measured.txt that has pendulum data (Silver's has
+// none), from its Measured.txt with the covariance of its parameters; one ctest entry each, so
+// that ctest -j spreads them.
+namespace {
+std::vector<std::string> measured_bicycles() {
+  std::vector<std::string> out;
   for (const auto& e : fs::directory_iterator(BIKESTAB_DATA_DIR "/bicycleparameters/bicycles")) {
     const std::string name = e.path().filename().string();
-    const fs::path p = e.path() / "RawData" / (name + "Measured.txt");
-    if (!fs::exists(p) || name == "Silver") continue;  // Silver's has no pendulum data
-    const files::UncertainParams u = files::read_measured_txt(slurp(p), name);
-    expect_first_order_matches_monte_carlo(name, u.realised, ParamUncertainty{u.std, u.covariance});
-    ++n;
+    if (fs::exists(e.path() / "RawData" / (name + "Measured.txt")) && name != "Silver") out.push_back(name);
   }
-  EXPECT_EQ(n, 12);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+}  // namespace
+
+class MeasuredBicycleBand : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(MeasuredBicycleBand, FirstOrderWithinFivePercentOfMonteCarlo) {
+  const std::string& name = GetParam();
+  const fs::path p = fs::path(BIKESTAB_DATA_DIR "/bicycleparameters/bicycles") / name / "RawData" / (name + "Measured.txt");
+  const files::UncertainParams u = files::read_measured_txt(slurp(p), name);
+  expect_first_order_matches_monte_carlo(name, u.realised, ParamUncertainty{u.std, u.covariance});
+}
+
+INSTANTIATE_TEST_SUITE_P(MeasuredBicycles, MeasuredBicycleBand, ::testing::ValuesIn(measured_bicycles()),
+                         [](const ::testing::TestParamInfo<std::string>& tp) { return tp.param; });
+
+TEST(BandUncertainty, TheMeasuredBicyclesAreTwelve) { EXPECT_EQ(measured_bicycles().size(), 12u); }
+
+// The measured bicycles with riders (the rider presets, core/rider/combination_uncertainty.h):
+// first order through the combination's covariance J Sigma J^T; each Monte Carlo sample draws the
+// bicycle's own parameters and combines the same fixed rider. One ctest entry per preset, so that
+// ctest -j spreads them.
+class RiderPresetBand : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(RiderPresetBand, FirstOrderWithinFivePercentOfMonteCarlo) {
+  const Preset* p = find_preset(GetParam());
+  ASSERT_TRUE(p && p->bicycle.uncertainty && p->bicycle.uncertainty->fixed_bodies);
+  expect_first_order_matches_monte_carlo(GetParam(), std::get<Params>(p->bicycle.params), *p->bicycle.uncertainty);
+}
+
+INSTANTIATE_TEST_SUITE_P(MeasuredBicyclesWithRiders, RiderPresetBand,
+                         ::testing::Values("balanceassistv1+jason", "browser+jason", "browserins+jason", "gyro+child",
+                                           "rigid+jason", "rigidcl+charlie", "rigidcl+luke"),
+                         [](const ::testing::TestParamInfo<std::string>& tp) {
+                           std::string n = tp.param;
+                           for (char& ch : n)
+                             if (ch == '+') ch = '_';
+                           return n;
+                         });
+
+TEST(BandUncertainty, TheRiderPresetsAreTheDataSetsCombinations) {
+  std::vector<std::string> names;
+  for (const auto& c : rider::dataset_combinations())
+    if (find_preset(c.preset)) names.push_back(c.preset);
+  EXPECT_EQ(names, (std::vector<std::string>{"balanceassistv1+jason", "browser+jason", "browserins+jason",
+                                             "gyro+child", "rigid+jason", "rigidcl+charlie", "rigidcl+luke"}));
 }
 
 TEST(BandUncertainty, FirstOrderIsTheGradientTimesTheStdForOneParameter) {
