@@ -275,12 +275,14 @@ studies::ShardId shard_of(const StudyOptions& a) {
 }
 
 json shard_json(const std::string& path, const store::ShardHeader& h, std::int64_t done) {
-  const std::int64_t total = h.end - h.first;
+  const std::int64_t total = h.items;
   return {{"file", path},
           {"shard", h.shard},
           {"shards", h.shards},
           {"spec_hash", h.spec_hash},
-          {"items", {h.first, h.end}},
+          {"items", {h.first, h.end}},  // its blocks lie in [first, end)
+          {"blocks", h.blocks},
+          {"format", h.format},
           {"progress",
            {{"done", done},
             {"total", total},
@@ -299,9 +301,14 @@ std::string items_noun(const std::string& spec) {
 }
 
 std::string shard_line(const std::string& path, const store::ShardHeader& h, std::int64_t done) {
-  const std::int64_t total = h.end - h.first;
+  const std::int64_t total = h.items;
+  const std::string span = "[" + std::to_string(h.first) + ", " + std::to_string(h.end) + ")";
   return "shard " + std::to_string(h.shard) + "/" + std::to_string(h.shards) + " of spec " + h.spec_hash + ": " +
-         items_noun(h.spec) + " [" + std::to_string(h.first) + ", " + std::to_string(h.end) + "), " + std::to_string(done) +
+         items_noun(h.spec) +
+         (h.blocks > 1 && h.shards > 1
+              ? " in " + std::to_string(h.blocks) + " blocks (1 in " + std::to_string(h.shards) + ") of " + span
+              : " " + span) +
+         ", " + std::to_string(done) +
          "/" + std::to_string(total) +
          (done == total ? " (complete)"
                         : " (" + fmt("%.0f", 100.0 * static_cast<double>(done) / static_cast<double>(total)) + "%)") +
@@ -401,7 +408,7 @@ int study_status(const StudyOptions& a) {
       list.push_back(shard_json(f, s.header, s.done));
       if (!a.out.json) std::cout << shard_line(f, s.header, s.done) << "\n";
       done += s.done;
-      total += s.header.end - s.header.first;
+      total += s.header.items;
       shards = s.header.shards;
     } catch (const studies::ShardError& e) {
       problems.emplace_back(e.what());

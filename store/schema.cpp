@@ -80,6 +80,7 @@ constexpr Migration kMigrations[] = {
     {7, kStudyResultsMigrationSql},
     {8, kShardMigrationSql},
     {9, kStudyKindsMigrationSql},
+    {10, kShardFormatMigrationSql},
 };
 
 }  // namespace

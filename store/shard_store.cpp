@@ -7,7 +7,8 @@ ShardFile::ShardFile(const std::string& path) : db_(path) {}
 std::optional<ShardHeader> ShardFile::header() {
   auto st = db_.prepare(
       "SELECT spec, spec_hash, shard, shards, first_item, end_item, cache_hits, cache_misses, not_computed, updated, "
-      "best_item, best_range, coalesce(best_point, '') FROM shard WHERE id = 1");
+      "best_item, best_range, coalesce(best_point, ''), format, blocks, coalesce(items, end_item - first_item) "
+      "FROM shard WHERE id = 1");
   if (!st.step()) return std::nullopt;
   ShardHeader h;
   h.spec = st.text(0);
@@ -23,18 +24,25 @@ std::optional<ShardHeader> ShardFile::header() {
   if (!st.is_null(10)) h.best_item = st.integer(10);
   h.best_range = st.real(11);
   h.best_point = st.text(12);
+  h.format = st.integer(13);
+  h.blocks = st.integer(14);
+  h.items = st.integer(15);
   return h;
 }
 
 void ShardFile::create(const ShardHeader& h) {
   db_.prepare(
-         "INSERT INTO shard(id, spec, spec_hash, shard, shards, first_item, end_item) VALUES (1, ?, ?, ?, ?, ?, ?)")
+         "INSERT INTO shard(id, spec, spec_hash, shard, shards, first_item, end_item, format, blocks, items) "
+         "VALUES (1, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
       .bind(1, h.spec)
       .bind(2, h.spec_hash)
       .bind(3, h.shard)
       .bind(4, h.shards)
       .bind(5, h.first)
       .bind(6, h.end)
+      .bind(7, h.format)
+      .bind(8, h.blocks)
+      .bind(9, h.items)
       .step();
 }
 
@@ -43,14 +51,14 @@ std::int64_t ShardFile::stored() {
   return st.step() ? st.integer(0) : 0;
 }
 
-void ShardFile::append(const ShardBatch& batch, const ShardHeader& h) {
+void ShardFile::append(const std::vector<ShardBatch>& batches, const ShardHeader& h) {
   db_.exec("BEGIN IMMEDIATE");
   try {
-    db_.prepare("INSERT INTO shard_batches(first_item, items, points) VALUES (?, ?, ?)")
-        .bind(1, batch.first)
-        .bind(2, batch.items)
-        .bind(3, batch.points)
-        .step();
+    auto insert = db_.prepare("INSERT INTO shard_batches(first_item, items, points) VALUES (?, ?, ?)");
+    for (const ShardBatch& batch : batches) {
+      insert.bind(1, batch.first).bind(2, batch.items).bind(3, batch.points).step();
+      insert.reset();
+    }
     auto st = db_.prepare(
         "UPDATE shard SET cache_hits = ?, cache_misses = ?, not_computed = ?, best_item = ?, best_range = ?, "
         "best_point = ?, updated = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE id = 1");

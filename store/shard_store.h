@@ -1,8 +1,9 @@
 // A shard file: one shard of a study run in shards (studies/shard.h, docs/STUDIES.md
 // "Sharding"), the SQLite file that `bikestab study run SPEC --shard K/N --db FILE` writes and
 // `bikestab study merge` reads. It holds the shard's header (the normalised spec, its hash, K, N,
-// the range of work items, the cache counts, the best point so far) and the points computed so
-// far in batches, in item order, each batch its points' text as the result holds them,
+// its work items (format 2: block-cyclic blocks, studies/shard.h), the cache counts, the best point
+// so far) and the points computed so far in batches, in item order, each batch within one block
+// and its points' text as the result holds them,
 // comma-separated, so that a merge concatenates text and parses nothing. Each batch is one
 // transaction together with the header's counts and best, so a killed shard (kill -9) leaves a
 // prefix of its items and resumes after the last one.
@@ -15,6 +16,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "store/database.h"
 
@@ -47,9 +49,20 @@ inline constexpr std::string_view kShardMigrationSql = R"sql(
   );
 )sql";
 
+// Migration 10: the shard file's format. 1 (the files before it): the shard's items were the
+// contiguous range [first_item, end_item). 2: they are `blocks` blocks of the block-cyclic split
+// (studies/shard.h, shard_blocks), `items` in all, within [first_item, end_item). A file of
+// another format is refused by name, never merged.
+inline constexpr std::string_view kShardFormatMigrationSql = R"sql(
+  ALTER TABLE shard ADD COLUMN format INTEGER NOT NULL DEFAULT 1;
+  ALTER TABLE shard ADD COLUMN blocks INTEGER NOT NULL DEFAULT 1;  -- format 2: its blocks
+  ALTER TABLE shard ADD COLUMN items  INTEGER;                     -- format 2: its items in all
+)sql";
+
 struct ShardHeader {
   std::string spec, spec_hash;
   std::int64_t shard = 0, shards = 1, first = 0, end = 0;
+  std::int64_t format = 1, blocks = 1, items = 0;  // format 1: items = end - first
   std::int64_t cache_hits = 0, cache_misses = 0, not_computed = 0;
   std::optional<std::int64_t> best_item;  // none while no point is realisable
   double best_range = 0;
@@ -72,9 +85,9 @@ class ShardFile {
   void create(const ShardHeader& h);
   // Items stored (a prefix of [first, end), so the next to compute is first + stored()).
   std::int64_t stored();
-  // Appends a batch (the next items, in order) and sets the header's cache counts and best from
+  // Appends batches (the next items, in order) and sets the header's cache counts and best from
   // `h`, in one transaction.
-  void append(const ShardBatch& batch, const ShardHeader& h);
+  void append(const std::vector<ShardBatch>& batches, const ShardHeader& h);
   // Every stored batch in item order.
   void for_each(const std::function<void(ShardBatch&)>& f);  // f may move the points out
 

@@ -1,5 +1,6 @@
 #include "studies/shard.h"
 
+#include <algorithm>
 #include <cinttypes>
 #include <cstdio>
 #include <filesystem>
@@ -46,12 +47,42 @@ Kind kind_of_spec(const std::string& spec_text) {
   return Kind::sweep;
 }
 
+// Why a shard file of another format than kShardFormat is not used.
+std::string format_problem(const store::ShardHeader& h) {
+  return describe(h) + " is in shard file format " + std::to_string(h.format) +
+         (h.format < kShardFormat ? " (an older bikestab's: contiguous ranges)" : std::string()) +
+         "; this bikestab reads format " + std::to_string(kShardFormat) +
+         " (block-cyclic): run the shard again into a new file";
+}
+
 }  // namespace
 
-ItemRange shard_range(std::int64_t items, ShardId id) {
+std::int64_t shard_rounds(std::int64_t items, std::int64_t shards) {
+  return std::max<std::int64_t>(1, items / (shards * kShardBlockItems));
+}
+
+std::int64_t shard_items(std::int64_t items, ShardId id) {
   // floor(K P / N): K P <= P^2 <= 10^12 for P <= kMaxShardedGridPoints.
-  auto edge = [&](std::int64_t k) { return k * items / id.count; };
-  return {edge(id.index), edge(id.index + 1)};
+  return (id.index + 1) * items / id.count - id.index * items / id.count;
+}
+
+std::vector<ItemRange> shard_blocks(std::int64_t items, ShardId id) {
+  const std::int64_t n = id.count, rounds = shard_rounds(items, n), q = items / n;
+  // S(r, K) = sum over k < K of floor(r C_k / R): the items of shards 0..K-1 in rounds 0..r-1.
+  // C_k is q or q + 1; a(K) of the shards below K have q + 1 (their items sum to floor(K P / N)).
+  auto below = [&](std::int64_t r, std::int64_t k) {
+    const std::int64_t a = k * items / n - k * q;
+    return (k - a) * (r * q / rounds) + a * (r * (q + 1) / rounds);
+  };
+  const std::int64_t c = shard_items(items, id);
+  std::vector<ItemRange> blocks;
+  blocks.reserve(static_cast<std::size_t>(rounds));
+  for (std::int64_t r = 0; r < rounds; ++r) {
+    // Rounds 0..r-1 of every shard, then round r of the shards before K.
+    const std::int64_t first = below(r, n) + below(r + 1, id.index) - below(r, id.index);
+    blocks.push_back({first, first + (r + 1) * c / rounds - r * c / rounds});
+  }
+  return blocks;
 }
 
 std::string spec_hash(const std::string& spec_text) {
@@ -72,15 +103,15 @@ void check_shardable(const StudySpec& spec, ShardId id) {
   if (id.index < 0 || id.index >= id.count)
     throw ValidationError(
         {{"shard", std::to_string(id.index), "must be in [0, " + std::to_string(id.count - 1) + "]"}});
-  const ItemRange r = shard_range(items, id);
+  const std::int64_t size = shard_items(items, id);
   // A multi-start's shard: its runs' evaluations within one optimisation's budget.
   const std::int64_t per_item = spec.kind == Kind::multistart ? spec.optimise.max_evaluations : 1;
   const auto cap = spec.kind == Kind::multistart ? static_cast<std::int64_t>(kMaxEvaluations) / per_item
                                                  : static_cast<std::int64_t>(kMaxShardItems);
-  if (r.end - r.first > cap)
+  if (size > cap)
     throw ValidationError(
         {{"shards", std::to_string(id.count),
-          "shard " + shard_text(id.index, id.count) + " would have " + std::to_string(r.end - r.first) + " " + noun +
+          "shard " + shard_text(id.index, id.count) + " would have " + std::to_string(size) + " " + noun +
               "; at most " + std::to_string(cap) + " per shard" +
               (per_item > 1 ? " (" + std::to_string(kMaxEvaluations) + " evaluations)" : std::string()) +
               ": use at least " + std::to_string((items + cap - 1) / cap) + " shards"}});
@@ -90,10 +121,13 @@ ShardRunReport run_shard(const StudySpec& spec, ShardId id, store::ShardFile& fi
   check_shardable(spec, id);
   const std::string text = spec_to_json(spec).dump();
   const auto items = static_cast<std::int64_t>(spec.items());
-  const ItemRange range = shard_range(items, id);
+  const std::vector<ItemRange> blocks = shard_blocks(items, id);
+  const std::int64_t count = shard_items(items, id);
 
   ShardRunReport report;
   if (auto h = file.header()) {
+    if (h->format != kShardFormat)
+      throw ShardError(file.path() + ": " + format_problem(*h) + "; give this shard a new file");
     if (h->spec != text || h->shard != id.index || h->shards != id.count)
       throw ShardError(file.path() + ": holds " + describe(*h) + ", not shard " + shard_text(id.index, id.count) +
                        " of spec " + spec_hash(text) + " (give each shard its own file)");
@@ -104,14 +138,21 @@ ShardRunReport run_shard(const StudySpec& spec, ShardId id, store::ShardFile& fi
     fresh.spec_hash = spec_hash(text);
     fresh.shard = id.index;
     fresh.shards = id.count;
-    fresh.first = range.first;
-    fresh.end = range.end;
+    fresh.first = blocks.front().first;
+    fresh.end = blocks.back().end;
+    fresh.format = kShardFormat;
+    fresh.blocks = static_cast<std::int64_t>(blocks.size());
+    fresh.items = count;
     file.create(fresh);
     report.header = *file.header();
   }
   const store::ShardHeader& h = report.header;
   report.resumed_at = file.stored();
-  std::int64_t next = h.first + report.resumed_at;
+  // The block of the first item to compute, and the items of the blocks before it.
+  std::size_t block = 0;
+  std::int64_t before = 0;
+  auto block_size = [&](std::size_t b) { return blocks[b].end - blocks[b].first; };
+  while (block < blocks.size() && before + block_size(block) <= report.resumed_at) before += block_size(block++);
 
   DesignEvaluator evaluate(spec, options.cache);
   // What the attempts before this one stored: counts, and the best point so far.
@@ -126,22 +167,35 @@ ShardRunReport run_shard(const StudySpec& spec, ShardId id, store::ShardFile& fi
     state.not_computed = h.not_computed + evaluate.counts.not_computed;
   };
 
-  store::ShardBatch batch{next, 0, {}};
+  // A batch is within one block (the merge puts the blocks of all shards in item order); the
+  // batches of a commit go in one transaction.
+  store::ShardBatch batch;
+  std::vector<store::ShardBatch> pending;
+  auto close_batch = [&] {
+    if (batch.items > 0) pending.push_back(std::move(batch));
+    batch = {};
+  };
   Clock::time_point last_commit = Clock::now();
   auto commit = [&] {
-    if (batch.items == 0) return;
+    close_batch();
+    if (pending.empty()) return;
     update_counts();
-    file.append(batch, state);
-    batch = {batch.first + batch.items, 0, {}};
+    file.append(pending, state);
+    pending.clear();
     last_commit = Clock::now();
   };
 
   Progress progress;
-  progress.total = static_cast<int>(h.end - h.first);
+  progress.total = static_cast<int>(count);
   progress.best = [&] { return best_json ? *best_json : json(nullptr); };
 
   bool cancelled = false;
-  for (; next < h.end; ++next) {
+  for (std::int64_t local = report.resumed_at; local < count; ++local) {
+    while (local >= before + block_size(block)) {
+      close_batch();
+      before += block_size(block++);
+    }
+    const std::int64_t next = blocks[block].first + (local - before);
     if (options.cancelled && options.cancelled()) {
       cancelled = true;
       break;
@@ -172,12 +226,13 @@ ShardRunReport run_shard(const StudySpec& spec, ShardId id, store::ShardFile& fi
       state.best_point = point;
       best_json = spec.kind == Kind::multistart ? pj["best"] : std::move(pj);
     }
+    if (batch.items == 0) batch.first = next;
     if (batch.items > 0) batch.points += ',';
     batch.points += point;
     ++batch.items;
     if (Clock::now() - last_commit >= options.commit_every) commit();
     if (options.on_progress) {
-      progress.done = static_cast<int>(next + 1 - h.first);
+      progress.done = static_cast<int>(local + 1);
       update_counts();
       progress.cache = {state.cache_hits, state.cache_misses, state.not_computed};
       options.on_progress(progress);
@@ -185,7 +240,7 @@ ShardRunReport run_shard(const StudySpec& spec, ShardId id, store::ShardFile& fi
   }
   commit();
   report.done = file.stored();
-  report.complete = !cancelled && report.done == h.end - h.first;
+  report.complete = !cancelled && report.done == count;
   report.header = *file.header();
   return report;
 }
@@ -219,6 +274,10 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
   std::map<std::int64_t, const ShardStatus*> by_index;
   for (const ShardStatus& s : shards) {
     const store::ShardHeader& h = s.header;
+    if (h.format != kShardFormat) {
+      problems.push_back(s.path + ": " + format_problem(h));
+      continue;
+    }
     if (h.spec != ref.header.spec) {
       problems.push_back(s.path + ": " + describe(h) + " is a shard of another spec than " + ref.path + " (spec " +
                          ref.header.spec_hash + ")");
@@ -233,9 +292,9 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
       problems.push_back(s.path + ": " + describe(h) + " again (" + it->second->path + " holds it too)");
       continue;
     }
-    if (s.done != h.end - h.first)
+    if (s.done != h.items)
       problems.push_back(s.path + ": " + describe(h) + " is incomplete: " + std::to_string(s.done) + " of " +
-                         std::to_string(h.end - h.first) + " " + item_noun(kind_of_spec(h.spec)) +
+                         std::to_string(h.items) + " " + item_noun(kind_of_spec(h.spec)) +
                          " (run its command again to resume it)");
   }
   for (std::int64_t k = 0; k < ref.header.shards; ++k)
@@ -256,33 +315,49 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
   // over the stored items, parsed, in item order.
   const bool accumulate = spec.kind != Kind::sweep;
   ItemsAccumulator acc(spec);
-  // The points, in item order, as the text each shard stored; the best by the run's own rule
-  // over the shards' bests in shard order (each the first of its equals, so this is the first
-  // of the whole grid's).
-  std::vector<std::string> batches;  // moved out of the files, joined once below
-  std::size_t points_bytes = 0;
-  BestPoint best;
-  std::string best_text;
-  std::int64_t expected = 0;
+  // The points, in item order, as the text each shard stored: every shard's batches (each
+  // within one of its blocks), sorted by their first item, must follow one another from item 0
+  // to the last.
+  struct Batch {
+    std::int64_t first, items;
+    std::string points;
+    const std::string* file;
+  };
+  std::vector<Batch> batches;  // moved out of the files, joined once below
+  // The best by the run's own rule over the shards' bests in item order (each the first of its
+  // equals in its shard, so this is the first of the whole study's).
+  std::vector<const store::ShardHeader*> bests;
   for (const auto& entry : by_index) {
     const ShardStatus* s = entry.second;  // a plain variable: lambdas capture no structured binding in clang 14
     store::ShardFile file(s->path);
-    file.for_each([&](store::ShardBatch& b) {
-      if (b.first != expected)
-        throw ShardError(s->path + ": a batch of items from " + std::to_string(b.first) + " where item " +
-                         std::to_string(expected) + " was expected (the file is damaged)");
-      expected += b.items;
-      if (accumulate)
-        for (const json& item : json::parse("[" + b.points + "]")) acc.add(item);
-      points_bytes += b.points.size() + 1;
-      batches.push_back(std::move(b.points));
-    });
-    const std::optional<std::size_t> was = best.item;
-    if (s->header.best_item) best.offer(static_cast<std::size_t>(*s->header.best_item), s->header.best_range);
-    if (best.item != was) best_text = s->header.best_point;
+    file.for_each([&](store::ShardBatch& b) { batches.push_back({b.first, b.items, std::move(b.points), &s->path}); });
+    if (s->header.best_item) bests.push_back(&s->header);
     summary.cache.hits += s->header.cache_hits;
     summary.cache.misses += s->header.cache_misses;
     summary.cache.not_computed += s->header.not_computed;
+  }
+  std::sort(batches.begin(), batches.end(), [](const Batch& a, const Batch& b) { return a.first < b.first; });
+  std::int64_t expected = 0;
+  std::size_t points_bytes = 0;
+  for (const Batch& b : batches) {
+    if (b.first != expected)
+      throw ShardError(*b.file + ": a batch of items from " + std::to_string(b.first) + " where item " +
+                       std::to_string(expected) + " was expected (a shard file is damaged)");
+    expected += b.items;
+    if (accumulate)
+      for (const json& item : json::parse("[" + b.points + "]")) acc.add(item);
+    points_bytes += b.points.size() + 1;
+  }
+  if (expected != static_cast<std::int64_t>(spec.items()))
+    throw ShardError(ref.path + ": the shards hold " + std::to_string(expected) + " of the study's " +
+                     std::to_string(spec.items()) + " " + item_noun(spec.kind) + " (a shard file is damaged)");
+  std::sort(bests.begin(), bests.end(), [](const auto* a, const auto* b) { return *a->best_item < *b->best_item; });
+  BestPoint best;
+  std::string best_text;
+  for (const store::ShardHeader* h : bests) {
+    const std::optional<std::size_t> was = best.item;
+    best.offer(static_cast<std::size_t>(*h->best_item), h->best_range);
+    if (best.item != was) best_text = h->best_point;
   }
   summary.evaluations = static_cast<int>(expected);
   if (accumulate) summary.items_summary = acc.finish();
@@ -301,8 +376,8 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
   text.append(skeleton, 0, at + marker.size() - 1);
   for (std::size_t i = 0; i < batches.size(); ++i) {
     if (i > 0) text += ',';
-    text += batches[i];
-    std::string().swap(batches[i]);
+    text += batches[i].points;
+    std::string().swap(batches[i].points);
   }
   text.append(skeleton, at + marker.size() - 1);
 

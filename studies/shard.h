@@ -1,11 +1,19 @@
-// Studies in shards (docs/STUDIES.md, "Sharding"): a sweep is a deterministic list of work
-// items, its grid points in grid order (studies/runner.h, sweep_point). Shard K of N (0 <= K < N)
-// is the contiguous range [floor(K P / N), floor((K + 1) P / N)) of the P items; each shard is
-// one process writing its own SQLite file (store/shard_store.h), and the merge reads the files in
-// shard order, so the merged study is the unsharded run's result, byte for byte: the same points
-// (each stored as the text the result holds), the same best (BestPoint over the items in order),
-// the same spec and stop. Only "statistics" can differ, for a multibody study: each shard has its
-// own cache.
+// Studies in shards (docs/STUDIES.md, "Sharding"): a study is a deterministic list of P work
+// items (a sweep's grid points in grid order, studies/runner.h sweep_point; a sample's designs; a
+// multi-start's runs). Shard K of N (0 <= K < N) holds C_K = floor((K+1) P / N) - floor(K P / N)
+// items, as many as the contiguous split would give it, but in R blocks spread over the whole
+// list (block-cyclic, shard file format 2): the items are cut into N R blocks in the order
+// (round 0: shard 0's block, shard 1's, ..., shard N-1's; round 1: ...), shard K's block of round r
+// holding floor((r+1) C_K / R) - floor(r C_K / R) items, R = max(1, floor(P / (N kShardBlockItems))).
+// So every shard samples every region of a grid (a contiguous split gave one shard the expensive
+// half of a grid: 8.4 s against 4 s), and a block of about 127 to 254 items is a batch of the
+// shard file. R = 1 is the contiguous split.
+//
+// Each shard is one process writing its own SQLite file (store/shard_store.h); the merge reads
+// the files' blocks in item order, so the merged study is the unsharded run's result, byte for
+// byte: the same points (each stored as the text the result holds), the same best (BestPoint over
+// the items in order), the same spec and stop. Only "statistics" can differ, for a multibody
+// study: each shard has its own cache.
 //
 // Limits are per shard: a shard has at most kMaxShardItems items, the whole grid at most
 // kMaxShardedGridPoints (core/limits.h).
@@ -40,7 +48,19 @@ struct ShardId {
 struct ItemRange {
   std::int64_t first = 0, end = 0;  // [first, end)
 };
-ItemRange shard_range(std::int64_t items, ShardId id);
+
+// The shard file format run_shard writes and merge_shards reads (store/shard_store.h).
+inline constexpr std::int64_t kShardFormat = 2;
+// About this many items a block (at least, up to twice as many); odd, so that a round of N
+// blocks seldom lines up with a grid's rows.
+inline constexpr std::int64_t kShardBlockItems = 127;
+
+// R, the blocks of each shard of `items` items in `shards` shards.
+std::int64_t shard_rounds(std::int64_t items, std::int64_t shards);
+// Shard `id`'s items: its R blocks, in item order (ranges of the P items, none empty).
+std::vector<ItemRange> shard_blocks(std::int64_t items, ShardId id);
+// C_K, the number of items of shard `id` (the sum of its blocks' sizes).
+std::int64_t shard_items(std::int64_t items, ShardId id);
 
 // 16 hexadecimal digits of core's key_hash of the normalised spec's text.
 std::string spec_hash(const std::string& spec_text);

@@ -330,6 +330,11 @@ TEST(ShardedSampledStudies, EqualTheRunInOneProcessBitForBit) {
     EXPECT_EQ(sharded(doc, 4, 7).dump(), one.dump()) << method;
     const json ms = multistart_spec_json(method, 7, 2);
     EXPECT_EQ(sharded(ms, 3, 1).dump(), run_in_one(studies::parse_study_spec(ms)).dump()) << method;
+    // Block-cyclic shards of several blocks (R = 4 blocks of 150 designs a shard), shard 1 stopped
+    // inside its third block: the statistics and best designs over the items in item order.
+    const json many = sample_spec_json(method, 1200, 8);
+    ASSERT_EQ(studies::shard_rounds(1200, 2), 4);
+    EXPECT_EQ(sharded(many, 2, 400).dump(), run_in_one(studies::parse_study_spec(many)).dump()) << method;
   }
 }
 

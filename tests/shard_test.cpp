@@ -16,6 +16,7 @@
 
 #include "core/input.h"
 #include "serve_process.h"
+#include "store/database.h"
 #include "store/shard_store.h"
 #include "store/studies_store.h"
 #include "studies/shard.h"
@@ -186,20 +187,49 @@ TEST(ShardedSweep, AxesAndLimits) {
   }
 }
 
-TEST(ShardedSweep, ShardsPartitionTheItemsInOrder) {
-  for (const std::int64_t items : {1, 7, 1600, 99'991, 1'000'000})
+// The block-cyclic split (studies/shard.h) against a second construction: the N R blocks
+// taken round by round (round r: shard 0's block r, shard 1's, ...) tile [0, P) in order, with no
+// gap and no overlap; shard K has R blocks, C_K = floor((K+1) P / N) - floor(K P / N) items in
+// all (the contiguous split's counts), its block r floor((r+1) C_K / R) - floor(r C_K / R).
+TEST(ShardedSweep, ShardsPartitionTheItemsBlockCyclically) {
+  for (const std::int64_t items : {1, 7, 254, 1600, 10'000, 99'991, 200'000, 1'000'000})
     for (const std::int64_t n : {1, 2, 3, 4, 7, 64}) {
       if (n > items) continue;
-      std::int64_t next = 0;
+      SCOPED_TRACE(std::to_string(items) + " items, " + std::to_string(n) + " shards");
+      const std::int64_t rounds = studies::shard_rounds(items, n);
+      EXPECT_EQ(rounds, std::max<std::int64_t>(1, items / (n * 127)));
+      std::vector<std::vector<studies::ItemRange>> blocks;
+      std::int64_t counted = 0;
       for (std::int64_t k = 0; k < n; ++k) {
-        const studies::ItemRange r = studies::shard_range(items, {k, n});
-        EXPECT_EQ(r.first, next) << items << " items, shard " << k << "/" << n;
-        const std::int64_t size = r.end - r.first;
-        EXPECT_TRUE(size == items / n || size == items / n + 1) << size;
-        next = r.end;
+        blocks.push_back(studies::shard_blocks(items, {k, n}));
+        ASSERT_EQ(static_cast<std::int64_t>(blocks.back().size()), rounds);
+        const std::int64_t c = k == n - 1 ? items - counted : (k + 1) * items / n - counted;
+        counted += c;
+        EXPECT_EQ(studies::shard_items(items, {k, n}), c);
+        std::int64_t sum = 0;
+        for (std::int64_t r = 0; r < rounds; ++r) {
+          const auto& b = blocks.back()[static_cast<std::size_t>(r)];
+          EXPECT_EQ(b.end - b.first, (r + 1) * c / rounds - r * c / rounds) << "block " << r;
+          EXPECT_GT(b.end, b.first);
+          sum += b.end - b.first;
+        }
+        EXPECT_EQ(sum, c);
+        EXPECT_TRUE(c == items / n || c == items / n + 1) << c;
       }
+      std::int64_t next = 0;
+      for (std::int64_t r = 0; r < rounds; ++r)
+        for (std::int64_t k = 0; k < n; ++k) {
+          const auto& b = blocks[static_cast<std::size_t>(k)][static_cast<std::size_t>(r)];
+          ASSERT_EQ(b.first, next) << "shard " << k << ", block " << r;
+          next = b.end;
+        }
       EXPECT_EQ(next, items);
     }
+  // R = 1 (fewer than 127 items a shard) is the contiguous split.
+  const auto one = studies::shard_blocks(1600, {2, 16});
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0].first, 200);
+  EXPECT_EQ(one[0].end, 300);
 }
 
 // ---- The real CLI, four shard processes ----
@@ -263,7 +293,9 @@ TEST(ShardedSweep, KilledShardResumesToTheSameResult) {
   ASSERT_TRUE(started) << read_text(dir.file("k1.log"));
   ASSERT_TRUE(WIFSIGNALED(st)) << "the shard ended before the kill: make it bigger";
   const std::int64_t at_kill = committed(victim);
-  ASSERT_LT(at_kill, 5'000);
+  const std::int64_t items = studies::shard_items(10'000, {1, 2});  // 5,000
+  ASSERT_EQ(studies::shard_blocks(10'000, {1, 2}).size(), 39u);      // its blocks, spread over the grid
+  ASSERT_LT(at_kill, items);
 
   // Incomplete: refused by the merge, with its file and its progress.
   const pid_t other = spawn({"study", "run", spec, "--shard", "0/2", "--db", dir.file("k0.db")}, dir.file("k0.log"));
@@ -351,6 +383,29 @@ TEST(ShardedSweep, RefusesMissingDuplicatedAndForeignShardsByName) {
   // All four, in any order: the merge.
   m = merge(dir.file("out.db"), {s[3], s[1], s[0], s[2]});
   EXPECT_EQ(m.status, 0) << m.out;
+}
+
+// A shard file of format 1 (contiguous ranges, the files before block-cyclic shards) means other
+// items: refused by name by the merge and by `study run`, never merged or resumed.
+TEST(ShardedSweep, RefusesAShardFileOfAnOlderFormatByName) {
+  TempDir dir;
+  const std::string spec = write(dir, "spec.json", three_axis_sweep());
+  const auto s = run_shards(dir, spec, 2, "s");
+  {
+    store::Database db(s[1]);
+    db.exec("UPDATE shard SET format = 1");
+  }
+  const std::string hash = json::parse(test::run_cli("study status --json " + s[0]).out)["shards"][0]["spec_hash"];
+  const std::string why = ": shard 1/2 of spec " + hash +
+                          " is in shard file format 1 (an older bikestab's: contiguous ranges); this bikestab reads "
+                          "format 2 (block-cyclic): run the shard again into a new file";
+  auto m = merge(dir.file("out.db"), s);
+  EXPECT_EQ(m.status, 4);
+  EXPECT_NE(m.out.find(s[1] + why), std::string::npos) << m.out;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("out.db"))) << "a refused merge wrote its OUT.db";
+  const auto r = test::run_cli("study run " + spec + " --shard 1/2 --db " + s[1], true);
+  EXPECT_EQ(r.status, 4);
+  EXPECT_NE(r.out.find(s[1] + why + "; give this shard a new file"), std::string::npos) << r.out;
 }
 
 // ---- --shards N: K from the scheduler ----
