@@ -42,6 +42,12 @@ Statement& Statement::bind(int index, std::string_view text) {
   return *this;
 }
 
+Statement& Statement::bind_unowned(int index, std::string_view text) {
+  if (sqlite3_bind_text64(stmt_, index, text.data(), text.size(), SQLITE_STATIC, SQLITE_UTF8) != SQLITE_OK)
+    fail("bind");
+  return *this;
+}
+
 Statement& Statement::bind_blob(int index, std::string_view bytes) {
   if (sqlite3_bind_blob64(stmt_, index, bytes.data(), bytes.size(), SQLITE_TRANSIENT) != SQLITE_OK) fail("bind");
   return *this;
@@ -70,6 +76,11 @@ std::string Statement::text(int column) const {
   return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(stmt_, column))) : std::string();
 }
 
+std::string_view Statement::text_view(int column) const {
+  const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(stmt_, column));
+  return p ? std::string_view(p, static_cast<std::size_t>(sqlite3_column_bytes(stmt_, column))) : std::string_view();
+}
+
 std::string Statement::blob(int column) const {
   const auto* p = static_cast<const char*>(sqlite3_column_blob(stmt_, column));
   return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(stmt_, column))) : std::string();
@@ -94,7 +105,9 @@ void Statement::reset() {
 
 // ---- Database ----
 
-Database::Database(const std::string& path) : path_(path) {
+Database::Database(const std::string& path) : Database(path, Mode::wal) {}
+
+Database::Database(const std::string& path, Mode mode) : path_(path) {
   // NOMUTEX: one thread at a time per connection, by contract.
   const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX;
   if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
@@ -105,20 +118,28 @@ Database::Database(const std::string& path) : path_(path) {
   try {
     sqlite3_extended_result_codes(db_, 1);
     sqlite3_busy_timeout(db_, kBusyTimeoutMs);
-    if (journal_mode() != "wal") {
-      auto st = prepare("PRAGMA journal_mode=WAL");
-      const std::string mode = st.step() ? st.text(0) : "";
-      if (mode != "wal")
-        throw StoreError("database " + path + ": cannot enable WAL mode (journal_mode is '" + mode + "')");
+    if (mode == Mode::wal) {
+      enable_wal();
+    } else {
+      exec("PRAGMA journal_mode=DELETE; PRAGMA synchronous=FULL; PRAGMA foreign_keys=ON;");
     }
-    // In WAL mode NORMAL never corrupts the file; a crash of the process loses nothing committed.
-    exec("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON; PRAGMA journal_size_limit=" +
-         std::to_string(kJournalSizeLimit) + ";");
     migrate();
   } catch (...) {
     sqlite3_close(db_);
     throw;
   }
+}
+
+void Database::enable_wal() {
+  if (journal_mode() != "wal") {
+    auto st = prepare("PRAGMA journal_mode=WAL");
+    const std::string mode = st.step() ? st.text(0) : "";
+    if (mode != "wal")
+      throw StoreError("database " + path_ + ": cannot enable WAL mode (journal_mode is '" + mode + "')");
+  }
+  // In WAL mode NORMAL never corrupts the file; a crash of the process loses nothing committed.
+  exec("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON; PRAGMA journal_size_limit=" +
+       std::to_string(kJournalSizeLimit) + ";");
 }
 
 Database::~Database() {

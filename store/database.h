@@ -37,8 +37,12 @@ class Statement {
   Statement& bind(int index, std::int64_t value);
   Statement& bind_real(int index, double value);            // an IEEE double, stored and read back exactly (REAL)
   Statement& bind_blob(int index, std::string_view bytes);  // any bytes, compared exactly
+  // Text SQLite does not copy: it must stay unchanged until the statement is stepped to its end
+  // or reset (a document of many megabytes bound once, not copied once more).
+  Statement& bind_unowned(int index, std::string_view text);
   bool step();                                              // true while a row is available; throws on error
   std::string text(int column) const;
+  std::string_view text_view(int column) const;  // valid until the next step() or reset()
   std::string blob(int column) const;
   std::int64_t integer(int column) const;
   double real(int column) const;
@@ -62,6 +66,13 @@ class Database {
   // Opens (creating the file if needed), enables WAL, and applies the pending migrations in
   // one transaction. Throws StoreError, also when the file's schema is newer than this build.
   explicit Database(const std::string& path);
+  // A new file to be filled in one go and then used like any other: opened in rollback-journal
+  // mode (pages appended to the file are not journaled, so a big insert is written once instead
+  // of into the WAL and again into the file), synchronous=FULL; enable_wal() then makes it a WAL
+  // database, as the constructor above does.
+  enum class Mode { wal, bulk_load };
+  Database(const std::string& path, Mode mode);
+  void enable_wal();
   ~Database();
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;

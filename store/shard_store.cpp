@@ -2,6 +2,10 @@
 
 namespace bikestab::store {
 
+namespace {
+constexpr std::int64_t kReadMapBytes = std::int64_t{1} << 30;  // SQLite caps it at its own maximum
+}  // namespace
+
 ShardFile::ShardFile(const std::string& path) : db_(path) {}
 
 std::optional<ShardHeader> ShardFile::header() {
@@ -70,6 +74,26 @@ void ShardFile::append(const std::vector<ShardBatch>& batches, const ShardHeader
     db_.exec("ROLLBACK");
     throw;
   }
+}
+
+std::vector<ShardBatch> ShardFile::batch_index() {
+  auto st = db_.prepare("SELECT first_item, items FROM shard_batches ORDER BY first_item");
+  std::vector<ShardBatch> out;
+  while (st.step()) out.push_back({st.integer(0), st.integer(1), {}});
+  return out;
+}
+
+std::optional<std::string_view> ShardFile::points(std::int64_t first) {
+  if (!points_) {
+    // Pages read from a map of the file, not copied in by a read call each (a merge reads every
+    // page of every shard once).
+    db_.exec("PRAGMA mmap_size=" + std::to_string(kReadMapBytes));
+    points_.emplace(db_.prepare("SELECT points FROM shard_batches WHERE first_item = ?"));
+  }
+  points_->reset();
+  points_->bind(1, first);
+  if (!points_->step()) return std::nullopt;
+  return points_->text_view(0);
 }
 
 void ShardFile::for_each(const std::function<void(ShardBatch&)>& f) {

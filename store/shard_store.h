@@ -90,11 +90,17 @@ class ShardFile {
   void append(const std::vector<ShardBatch>& batches, const ShardHeader& h);
   // Every stored batch in item order.
   void for_each(const std::function<void(ShardBatch&)>& f);  // f may move the points out
+  // The first item and the number of items of every stored batch, in item order (no points).
+  std::vector<ShardBatch> batch_index();
+  // The points of the batch that starts at item `first`, read in place (valid until the next
+  // call); none when there is no such batch. The file is read through a memory map.
+  std::optional<std::string_view> points(std::int64_t first);
 
   const std::string& path() const { return db_.path(); }
 
  private:
   Database db_;
+  std::optional<Statement> points_;  // append_points' statement, prepared once
 };
 
 }  // namespace bikestab::store

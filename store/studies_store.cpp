@@ -117,7 +117,11 @@ bool owner_alive(const std::string& owner, std::int64_t seconds_since_update) {
 
 }  // namespace
 
-StudiesStore::StudiesStore(const std::string& path, Retention retention) : db_(path), retention_(retention) {
+StudiesStore::StudiesStore(const std::string& path, Retention retention)
+    : StudiesStore(path, retention, Database::Mode::wal) {}
+
+StudiesStore::StudiesStore(const std::string& path, Retention retention, Database::Mode mode)
+    : db_(path, mode), retention_(retention) {
   if (retention_.max_studies < 1 || retention_.max_bytes < 1)
     throw StoreError("the studies' retention limits must be at least 1 (max_studies " +
                      std::to_string(retention_.max_studies) + ", max_bytes " + std::to_string(retention_.max_bytes) +
@@ -309,7 +313,7 @@ bool StudiesStore::finish(std::int64_t id, std::string_view status, std::int64_t
       } else {
         db_.prepare("INSERT INTO study_results(hash, document) VALUES (?, ?)")
             .bind(1, hash)
-            .bind(2, document)
+            .bind_unowned(2, document)  // `document` outlives the statement
             .step();
         auto last = db_.prepare("SELECT last_insert_rowid()");
         last.step();

@@ -140,6 +140,9 @@ class StudiesStore {
  public:
   // Opens (and migrates) the database. Throws StoreError when a limit is below 1.
   explicit StudiesStore(const std::string& path, Retention retention = {});
+  // A new file filled in one go (Database::Mode::bulk_load), then enable_wal() (a merged study).
+  StudiesStore(const std::string& path, Retention retention, Database::Mode mode);
+  void enable_wal() { db_.enable_wal(); }
 
   // Told of every study evicted to make room (its id, and which limit).
   void on_evict(std::function<void(std::int64_t, const std::string&)> f) { on_evict_ = std::move(f); }

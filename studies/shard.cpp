@@ -2,9 +2,14 @@
 
 #include <algorithm>
 #include <cinttypes>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <memory>
+
+#include <sys/mman.h>
+#include <unistd.h>
 
 #include "core/design_key.h"
 #include "core/input.h"
@@ -46,6 +51,34 @@ Kind kind_of_spec(const std::string& spec_text) {
   if (j.is_object() && j.contains("kind") && j["kind"] == "multistart") return Kind::multistart;
   return Kind::sweep;
 }
+
+// The merged document's buffer: one anonymous map of a size known beforehand, advised to be
+// backed by transparent huge pages (THP in "madvise" mode, Debian's default), so that filling a
+// 48 MB result touches a few dozen pages instead of 12,000 (each a page fault: a fifth of the
+// merge's CPU time, docs/BENCHMARKS.md).
+class DocumentBuffer {
+ public:
+  explicit DocumentBuffer(std::size_t capacity) : capacity_(std::max<std::size_t>(capacity, 1)) {
+    void* p = ::mmap(nullptr, capacity_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) throw std::bad_alloc();
+    ::madvise(p, capacity_, MADV_HUGEPAGE);  // advice: without it, ordinary pages
+    data_ = static_cast<char*>(p);
+  }
+  ~DocumentBuffer() { ::munmap(data_, capacity_); }
+  DocumentBuffer(const DocumentBuffer&) = delete;
+  DocumentBuffer& operator=(const DocumentBuffer&) = delete;
+
+  void append(std::string_view s) {
+    if (s.size() > capacity_ - size_) throw std::length_error("merge_shards: the document outgrew its bound");
+    std::memcpy(data_ + size_, s.data(), s.size());
+    size_ += s.size();
+  }
+  std::string_view view() const { return {data_, size_}; }
+
+ private:
+  char* data_ = nullptr;
+  std::size_t capacity_, size_ = 0;
+};
 
 // Why a shard file of another format than kShardFormat is not used.
 std::string format_problem(const store::ShardHeader& h) {
@@ -317,20 +350,28 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
   ItemsAccumulator acc(spec);
   // The points, in item order, as the text each shard stored: every shard's batches (each
   // within one of its blocks), sorted by their first item, must follow one another from item 0
-  // to the last.
+  // to the last. Only their index is read here; the texts are read below, in item order,
+  // straight into the result.
   struct Batch {
     std::int64_t first, items;
-    std::string points;
-    const std::string* file;
+    std::size_t shard;  // in files
   };
-  std::vector<Batch> batches;  // moved out of the files, joined once below
+  std::vector<Batch> batches;
+  std::vector<std::unique_ptr<store::ShardFile>> files;
+  std::vector<const std::string*> file_paths;
+  std::uintmax_t file_bytes = 0;  // the shard files' sizes: at least their texts'
   // The best by the run's own rule over the shards' bests in item order (each the first of its
   // equals in its shard, so this is the first of the whole study's).
   std::vector<const store::ShardHeader*> bests;
   for (const auto& entry : by_index) {
-    const ShardStatus* s = entry.second;  // a plain variable: lambdas capture no structured binding in clang 14
-    store::ShardFile file(s->path);
-    file.for_each([&](store::ShardBatch& b) { batches.push_back({b.first, b.items, std::move(b.points), &s->path}); });
+    const ShardStatus* s = entry.second;
+    files.push_back(std::make_unique<store::ShardFile>(s->path));
+    file_paths.push_back(&s->path);
+    for (const store::ShardBatch& b : files.back()->batch_index())
+      batches.push_back({b.first, b.items, files.size() - 1});
+    std::error_code ec;
+    for (const char* suffix : {"", "-wal"})
+      if (const auto size = std::filesystem::file_size(s->path + suffix, ec); !ec) file_bytes += size;
     if (s->header.best_item) bests.push_back(&s->header);
     summary.cache.hits += s->header.cache_hits;
     summary.cache.misses += s->header.cache_misses;
@@ -338,19 +379,31 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
   }
   std::sort(batches.begin(), batches.end(), [](const Batch& a, const Batch& b) { return a.first < b.first; });
   std::int64_t expected = 0;
-  std::size_t points_bytes = 0;
   for (const Batch& b : batches) {
     if (b.first != expected)
-      throw ShardError(*b.file + ": a batch of items from " + std::to_string(b.first) + " where item " +
+      throw ShardError(*file_paths[b.shard] + ": a batch of items from " + std::to_string(b.first) + " where item " +
                        std::to_string(expected) + " was expected (a shard file is damaged)");
     expected += b.items;
-    if (accumulate)
-      for (const json& item : json::parse("[" + b.points + "]")) acc.add(item);
-    points_bytes += b.points.size() + 1;
   }
   if (expected != static_cast<std::int64_t>(spec.items()))
     throw ShardError(ref.path + ": the shards hold " + std::to_string(expected) + " of the study's " +
                      std::to_string(spec.items()) + " " + item_noun(spec.kind) + " (a shard file is damaged)");
+  auto batch_points = [&](const Batch& b) {
+    const std::optional<std::string_view> p = files[b.shard]->points(b.first);
+    if (!p)
+      throw ShardError(*file_paths[b.shard] + ": its batch of items from " + std::to_string(b.first) +
+                       " went missing while it was read");
+    return *p;
+  };
+  if (accumulate) {  // first the items themselves, parsed in item order
+    std::string points;
+    for (const Batch& b : batches) {
+      points.assign("[");
+      points += batch_points(b);
+      points += ']';
+      for (const json& item : json::parse(points)) acc.add(item);
+    }
+  }
   std::sort(bests.begin(), bests.end(), [](const auto* a, const auto* b) { return *a->best_item < *b->best_item; });
   BestPoint best;
   std::string best_text;
@@ -370,23 +423,51 @@ MergeReport merge_shards(const std::vector<std::string>& paths, const std::strin
   const std::string marker = "\"" + items_key(spec.kind) + "\":[]";
   const std::size_t at = skeleton.find(marker);
   if (at == std::string::npos) throw std::logic_error("merge_shards: the result has no empty \"points\"");
-  // One allocation of the whole document: the skeleton with the items' texts spliced in.
-  std::string text;
-  text.reserve(skeleton.size() + points_bytes);
-  text.append(skeleton, 0, at + marker.size() - 1);
+  // One allocation of the whole document (the files' sizes bound the texts'): the skeleton with
+  // the items' texts read into it.
+  DocumentBuffer buffer(skeleton.size() + static_cast<std::size_t>(file_bytes) + batches.size());
+  buffer.append(std::string_view(skeleton).substr(0, at + marker.size() - 1));
   for (std::size_t i = 0; i < batches.size(); ++i) {
-    if (i > 0) text += ',';
-    text += batches[i].points;
-    std::string().swap(batches[i].points);
+    if (i > 0) buffer.append(",");
+    buffer.append(batch_points(batches[i]));
   }
-  text.append(skeleton, at + marker.size() - 1);
+  buffer.append(std::string_view(skeleton).substr(at + marker.size() - 1));
+  files.clear();
+  const std::string_view text = buffer.view();
 
-  if (const auto dir = std::filesystem::path(out_path).parent_path(); !dir.empty())
-    std::filesystem::create_directories(dir);
-  store::StudiesStore out(out_path);
-  const std::int64_t id = out.create(kind_name(spec.kind), spec.name, ref.header.spec, expected);
-  out.start(id);
-  out.finish(id, "succeeded", expected, row_best(spec, result), summary.cache.hits, text, statistics, "");
+  namespace fs = std::filesystem;
+  if (const auto dir = fs::path(out_path).parent_path(); !dir.empty()) fs::create_directories(dir);
+  auto store_in = [&](const std::string& path, store::Database::Mode mode) {
+    store::StudiesStore out(path, {}, mode);
+    const std::int64_t study = out.create(kind_name(spec.kind), spec.name, ref.header.spec, expected);
+    out.start(study);
+    out.finish(study, "succeeded", expected, row_best(spec, result), summary.cache.hits, text, statistics, "");
+    if (mode == store::Database::Mode::bulk_load) out.enable_wal();
+    return study;
+  };
+  std::error_code ec;
+  if (!fs::exists(out_path, ec) && !fs::exists(out_path + "-wal", ec)) {
+    // A new OUT.db: built beside it without a WAL (the result written once, not into the WAL and
+    // again into the file), made a WAL database, then linked into place, so that OUT.db is
+    // either absent or the whole merged study. Should OUT.db appear meanwhile, it is used below.
+    const std::string tmp = out_path + ".merging-" + std::to_string(::getpid());
+    for (const char* suffix : {"", "-journal", "-wal", "-shm"}) fs::remove(tmp + suffix, ec);
+    try {
+      const std::int64_t id = store_in(tmp, store::Database::Mode::bulk_load);
+      fs::create_hard_link(tmp, out_path, ec);
+      if (ec && !fs::exists(out_path)) {  // a file system without hard links
+        ec.clear();
+        fs::rename(tmp, out_path, ec);
+      }
+      const bool placed = !ec;
+      fs::remove(tmp, ec);
+      if (placed) return {id, ref.header.shards, expected, summary.cache.not_computed};
+    } catch (...) {
+      for (const char* suffix : {"", "-journal", "-wal", "-shm"}) fs::remove(tmp + suffix, ec);
+      throw;
+    }
+  }
+  const std::int64_t id = store_in(out_path, store::Database::Mode::wal);
   return {id, ref.header.shards, expected, summary.cache.not_computed};
 }
 
