@@ -448,6 +448,25 @@ TEST(ShardedSweep, ServerListsAndServesAMergedStudy) {
   const std::string db = dir.file("server.db");
   ASSERT_EQ(merge(db, s).status, 0);
   const std::string stored = study_result(db);
+  {
+    // A new OUT.db is built beside it and linked into place: a WAL database like any other,
+    // sound, and nothing left beside it.
+    store::Database d(db);
+    EXPECT_EQ(d.journal_mode(), "wal");
+    EXPECT_EQ(d.integrity_check(), "ok");
+    for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(db).parent_path()))
+      EXPECT_EQ(e.path().filename().string().find(".merging-"), std::string::npos) << e.path();
+  }
+  // Merged again into the existing database (its WAL, the server's way): a second study, the same result.
+  const std::string again = dir.file("again.db");
+  ASSERT_EQ(merge(again, s).status, 0);
+  ASSERT_EQ(merge(again, s).status, 0);
+  {
+    store::StudiesStore twice(again);
+    const auto rows = twice.list(10);
+    ASSERT_EQ(rows.size(), 2u);
+    for (const auto& row : rows) EXPECT_TRUE(twice.result(row.id).value_or("") == stored) << row.id;
+  }
   test::ServeProcess srv(db, dir.file("serve.log"));
   ASSERT_GT(srv.port(), 0) << read_text(dir.file("serve.log"));
   httplib::Client client("127.0.0.1", srv.port());
