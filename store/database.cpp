@@ -1,6 +1,11 @@
 #include "store/database.h"
 
 #include <sqlite3.h>
+#include <sys/mman.h>
+
+#include <algorithm>
+#include <cstring>
+#include <mutex>
 
 #include "store/schema.h"
 
@@ -12,6 +17,98 @@ namespace {
   const char* file = db ? sqlite3_db_filename(db, "main") : nullptr;
   throw StoreError("database " + std::string(file && *file ? file : "(unopened)") + ": " + what + ": " +
                    (db ? sqlite3_errmsg(db) : "out of memory"));
+}
+
+// SQLite's allocator with its big blocks (at least kBigBlock: the record of a merged study's
+// result of many megabytes, built before it is written) in anonymous maps advised to use
+// transparent huge pages (THP "madvise" mode, Debian's default): 48 MB then costs a few dozen
+// page faults instead of 12,000, a fifth of a merge's CPU time (docs/BENCHMARKS.md). Smaller
+// blocks are SQLite's own allocator's. Every block carries a header: its size, and how it was
+// allocated.
+constexpr std::size_t kBigBlock = std::size_t{8} << 20;
+constexpr std::size_t kHeader = 16;  // keeps the 8-byte alignment SQLite needs
+sqlite3_mem_methods g_sqlite_default{};
+
+struct BlockHeader {
+  std::size_t size;
+  std::size_t big;
+};
+
+void* block_malloc(int n) {
+  if (n <= 0) return nullptr;
+  const auto size = static_cast<std::size_t>(n);
+  void* raw = nullptr;
+  if (size >= kBigBlock) {
+    raw = ::mmap(nullptr, size + kHeader, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (raw == MAP_FAILED) return nullptr;
+    ::madvise(raw, size + kHeader, MADV_HUGEPAGE);  // advice only
+  } else {
+    raw = g_sqlite_default.xMalloc(n + static_cast<int>(kHeader));
+    if (raw == nullptr) return nullptr;
+  }
+  auto* h = static_cast<BlockHeader*>(raw);
+  h->size = size;
+  h->big = size >= kBigBlock ? 1 : 0;
+  return static_cast<char*>(raw) + kHeader;
+}
+
+BlockHeader* header_of(void* p) {
+  return reinterpret_cast<BlockHeader*>(static_cast<char*>(p) - kHeader);
+}
+
+void block_free(void* p) {
+  if (p == nullptr) return;
+  BlockHeader* h = header_of(p);
+  if (h->big != 0) {
+    ::munmap(h, h->size + kHeader);
+  } else {
+    g_sqlite_default.xFree(h);
+  }
+}
+
+int block_size(void* p) {
+  return p == nullptr ? 0 : static_cast<int>(header_of(p)->size);
+}
+
+void* block_realloc(void* p, int n) {
+  if (p == nullptr) return block_malloc(n);
+  BlockHeader* h = header_of(p);
+  const auto size = static_cast<std::size_t>(n);
+  if (h->big == 0 && size < kBigBlock) {  // SQLite's own realloc, in place when it can
+    void* raw = g_sqlite_default.xRealloc(h, n + static_cast<int>(kHeader));
+    if (raw == nullptr) return nullptr;
+    static_cast<BlockHeader*>(raw)->size = size;
+    return static_cast<char*>(raw) + kHeader;
+  }
+  void* q = block_malloc(n);
+  if (q == nullptr) return nullptr;
+  std::memcpy(q, p, std::min(h->size, size));
+  block_free(p);
+  return q;
+}
+
+int block_roundup(int n) {
+  return (n + 7) & ~7;
+}
+
+int block_init(void* data) {
+  return g_sqlite_default.xInit(data);
+}
+
+void block_shutdown(void* data) {
+  g_sqlite_default.xShutdown(data);
+}
+
+// Before SQLite's first use in the process (sqlite3_open initialises it); should it be in use
+// already, sqlite3_config refuses and SQLite's allocator stays.
+void install_allocator() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    if (sqlite3_config(SQLITE_CONFIG_GETMALLOC, &g_sqlite_default) != SQLITE_OK) return;
+    static const sqlite3_mem_methods methods{block_malloc, block_free,     block_realloc, block_size,
+                                             block_roundup, block_init, block_shutdown, g_sqlite_default.pAppData};
+    sqlite3_config(SQLITE_CONFIG_MALLOC, &methods);
+  });
 }
 
 }  // namespace
@@ -108,6 +205,7 @@ void Statement::reset() {
 Database::Database(const std::string& path) : Database(path, Mode::wal) {}
 
 Database::Database(const std::string& path, Mode mode) : path_(path) {
+  install_allocator();
   // NOMUTEX: one thread at a time per connection, by contract.
   const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX;
   if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {

@@ -448,5 +448,36 @@ TEST(ResultCache, ManyThreadsWriteAndReadConsistently) {
   EXPECT_EQ(db.integrity_check(), "ok");
 }
 
+// Big values (at least 8 MB: SQLite's blocks in huge-page maps, store/database.cpp) and a file
+// filled in bulk-load mode: every byte read back as written, grown by SQLite's realloc (a
+// concatenation), the file sound and, after enable_wal(), a WAL database another connection opens.
+TEST(Database, BigValuesAndABulkLoadedFile) {
+  TempDir dir;
+  const std::string path = dir.file("bulk.db");
+  std::string big(20u << 20, '\0');
+  for (std::size_t i = 0; i < big.size(); ++i) big[i] = static_cast<char>('a' + (i * 7919 + i / 4096) % 26);
+  {
+    Database db(path, Database::Mode::bulk_load);
+    EXPECT_EQ(db.journal_mode(), "delete");
+    db.exec("CREATE TABLE t (x TEXT)");
+    db.prepare("INSERT INTO t VALUES (?)").bind_unowned(1, big).step();
+    {
+      auto st = db.prepare("SELECT x, x || 'tail', length(x) FROM t");
+      ASSERT_TRUE(st.step());
+      EXPECT_TRUE(st.text_view(0) == big);
+      EXPECT_TRUE(st.text(1) == big + "tail");
+      EXPECT_EQ(st.integer(2), static_cast<std::int64_t>(big.size()));
+    }
+    db.enable_wal();
+    EXPECT_EQ(db.journal_mode(), "wal");
+  }
+  Database again(path);
+  EXPECT_EQ(again.journal_mode(), "wal");
+  EXPECT_EQ(again.integrity_check(), "ok");
+  auto st = again.prepare("SELECT x FROM t");
+  ASSERT_TRUE(st.step());
+  EXPECT_TRUE(st.text(0) == big);
+}
+
 }  // namespace
 }  // namespace bikestab::store
