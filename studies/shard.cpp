@@ -69,6 +69,7 @@ class DocumentBuffer {
   DocumentBuffer& operator=(const DocumentBuffer&) = delete;
 
   void append(std::string_view s) {
+    if (s.empty()) return;  // (its data() may be null)
     if (s.size() > capacity_ - size_) throw std::length_error("merge_shards: the document outgrew its bound");
     std::memcpy(data_ + size_, s.data(), s.size());
     size_ += s.size();
