@@ -22,6 +22,13 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 if(BIKESTAB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # With clang (scripts/build.sh sanitize), the same objects carry libFuzzer's coverage too and
+  # the fuzz targets (fuzz/) are built beside the tests: scripts/test.sh fuzzes from this build
+  # instead of compiling everything a third time. The tests link no libFuzzer.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    add_compile_options(-fsanitize=fuzzer-no-link)
+    set(BIKESTAB_FUZZ_TARGETS ON)
+  endif()
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -67,6 +74,10 @@ if(BIKESTAB_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+
+if(BIKESTAB_FUZZ_TARGETS)
+  add_subdirectory(fuzz)
 endif()
 
 # The Python module (python/, after enable_testing: its pytest suite is a ctest test). Not in

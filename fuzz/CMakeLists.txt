@@ -1,6 +1,7 @@
 # libFuzzer targets (docs/FUZZING.md), built by -DBIKESTAB_FUZZ=ON with clang into build/fuzz:
 #   CC=clang CXX=clang++ cmake -S . -B build/fuzz -G Ninja -DBIKESTAB_FUZZ=ON && cmake --build build/fuzz
-# and run by scripts/fuzz.sh on the seed corpus of tests/fuzz/corpus/<target>/.
+# and by the sanitizer build when its compiler is clang (scripts/build.sh sanitize); run by
+# scripts/fuzz.sh on the seed corpus of tests/fuzz/corpus/<target>/.
 function(bikestab_fuzzer name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE ${ARGN})

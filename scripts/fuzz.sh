@@ -6,7 +6,9 @@
 # unexpected exception (fuzz/fuzz_support.h), a sanitizer report, a leak, a timeout or running
 # out of memory fails the run; the input is saved in build/fuzz/findings/<target>/ (docs/FUZZING.md
 # says how to turn it into a regression test). New inputs go to build/fuzz/corpus/<target>/,
-# never into the committed seeds.
+# never into the committed seeds. BIKESTAB_FUZZ_BUILD names a build directory that has the
+# targets already (the clang sanitizer build, build/sanitize, as scripts/test.sh does): then
+# nothing is configured and the targets are only brought up to date there.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-20}"
@@ -14,8 +16,11 @@ shift || true
 targets=("$@")
 ((${#targets[@]})) || targets=(design_fuzzer study_spec_fuzzer request_fuzzer)
 
-CC=clang CXX=clang++ cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=Fuzz -DBIKESTAB_FUZZ=ON >/dev/null
-cmake --build build/fuzz -j "${BIKESTAB_JOBS:-$(nproc)}" --target "${targets[@]}"
+build="${BIKESTAB_FUZZ_BUILD:-build/fuzz}"
+if [[ $build == build/fuzz ]]; then
+  CC=clang CXX=clang++ cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=Fuzz -DBIKESTAB_FUZZ=ON >/dev/null
+fi
+cmake --build "$build" -j "${BIKESTAB_JOBS:-$(nproc)}" --target "${targets[@]}"
 
 status=0
 for t in "${targets[@]}"; do
@@ -25,7 +30,7 @@ for t in "${targets[@]}"; do
   log="build/fuzz/$t.log"
   mkdir -p "$work" "$findings"
   echo "== fuzz: $t for ${seconds} s from $seeds ($(ls "$seeds" | wc -l) seeds)"
-  if build/fuzz/bin/"$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
+  if "$build/bin/$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
       -print_final_stats=1 -artifact_prefix="$findings/" "$work" "$seeds" >"$log" 2>&1; then
     result="no findings"
   else

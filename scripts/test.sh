@@ -2,8 +2,8 @@
 # Installs what is missing, builds Release and the sanitizer build (address + undefined),
 # lints with clang-tidy after the Release build (scripts/lint.sh), runs every test with ctest
 # in both, then runs each libFuzzer target for BIKESTAB_FUZZ_SECONDS (20) on its seed corpus
-# (scripts/fuzz.sh, docs/FUZZING.md), and exits non-zero on any failure (a lint failure or a
-# fuzzer's finding too; the tests run regardless).
+# (scripts/fuzz.sh, docs/FUZZING.md; the targets come from the clang sanitizer build), and
+# exits non-zero on any failure (a lint failure or a fuzzer's finding too; the tests run regardless).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/deps.sh
@@ -24,7 +24,10 @@ for flavour in release sanitize; do
   fi
 done
 echo "== fuzz: build and run each target for ${BIKESTAB_FUZZ_SECONDS:-20} s"
-if ! scripts/fuzz.sh "${BIKESTAB_FUZZ_SECONDS:-20}"; then
+# The clang sanitizer build has the fuzz targets (CMakeLists.txt); with gcc, fuzz.sh builds its own.
+fuzz_build=build/fuzz
+if [[ -x build/sanitize/bin/design_fuzzer ]]; then fuzz_build=build/sanitize; fi
+if ! BIKESTAB_FUZZ_BUILD=$fuzz_build scripts/fuzz.sh "${BIKESTAB_FUZZ_SECONDS:-20}"; then
   status=1
 fi
 exit $status
