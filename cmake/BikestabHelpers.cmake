@@ -17,11 +17,6 @@ function(bikestab_add_test name)
     BIKESTAB_BINARY="${CMAKE_BINARY_DIR}/bin/bikestab")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   bikestab_warnings(${name})
-  # In the sanitizer build a test program's own code is compiled without optimisation (a third
-  # of the compile time): what it tests, core/ to server/, keeps the flavour's -O1.
-  if(BIKESTAB_SANITIZE)
-    target_compile_options(${name} PRIVATE -O0)
-  endif()
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
 endfunction()
 

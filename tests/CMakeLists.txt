@@ -75,3 +75,12 @@ add_dependencies(load_studies_test bikestab)  # runs `bikestab study` (whole and
 target_compile_definitions(load_studies_test PRIVATE BIKESTAB_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples/studies")
 bikestab_add_test(rider_uncertainty_test SOURCES rider_uncertainty_test.cpp LIBS bikestab::core)
 add_dependencies(rider_uncertainty_test bikestab)  # runs the CLI
+# The test programs that drive processes, servers and files (their own code is glue: JSON, HTTP,
+# SQLite, the CLI) are compiled without optimisation in every build, a third to a half of their
+# compile time; what they test (core/ to server/) keeps the flavour's flags. The numerical suites
+# keep them too: their own Eigen code (eigenvalue scans, reference solvers) runs 10 to 60 times
+# slower at -O0.
+foreach(t cli_test store_test server_test studies_test boundary_test security_test shard_test sampling_test
+        edge_test turns_server_test simulation_api_test load_studies_test)
+  target_compile_options(${t} PRIVATE -O0)
+endforeach()

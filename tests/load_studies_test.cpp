@@ -21,6 +21,7 @@
 #include "store/studies_store.h"
 #include "studies/runner.h"
 #include "studies/sampled.h"
+#include "tests/spec_errors.h"
 #include "tests/temp_dir.h"
 #include "tests/test_support.h"
 
@@ -31,6 +32,8 @@ namespace bikestab::studies {
 namespace {
 
 using nlohmann::json;
+using test::expect_spec_error;
+using test::spec_error;
 using test::TempDir;
 
 // The benchmark bicycle with a child seat (loads[0], on the rear frame), a front basket
@@ -99,23 +102,6 @@ void expect_same_bits(const Evaluation& a, const Evaluation& b, const std::strin
   EXPECT_EQ(bits(a.margin), bits(b.margin)) << what;
 }
 
-FieldError first_error(const json& doc) {
-  try {
-    parse_study_spec(doc);
-  } catch (const ValidationError& e) {
-    return e.errors().at(0);
-  }
-  ADD_FAILURE() << "no error for " << doc.dump();
-  return {};
-}
-
-void expect_error(const json& doc, const std::string& field, const std::string& value, const std::string& message) {
-  const FieldError e = first_error(doc);
-  EXPECT_EQ(e.field, field) << doc.dump();
-  EXPECT_EQ(e.value, value) << doc.dump();
-  EXPECT_EQ(e.message, message) << doc.dump();
-}
-
 struct StudyRun {
   StudySpec spec;
   StudySummary summary;
@@ -145,21 +131,21 @@ TEST(LoadStudySpec, NamesAreReadAgainstTheBaseLoads) {
   auto axis_doc = [](const json& base, const char* name) {
     return sweep_doc(base, {{{"parameter", name}, {"values", {1, 2}}}});
   };
-  expect_error(axis_doc(loaded_base(), "loads[4].mass"), "sweep.axes[0].parameter", "\"loads[4].mass\"",
+  expect_spec_error(axis_doc(loaded_base(), "loads[4].mass"), "sweep.axes[0].parameter", "\"loads[4].mass\"",
                "no such load: the base design has 4 loads: loads[0] to loads[3]");
-  expect_error(axis_doc({{"preset", "benchmark"}}, "loads[0].mass"), "sweep.axes[0].parameter", "\"loads[0].mass\"",
+  expect_spec_error(axis_doc({{"preset", "benchmark"}}, "loads[0].mass"), "sweep.axes[0].parameter", "\"loads[0].mass\"",
                "no such load: the base design has no loads (give them in base.loads)");
   for (const char* bad : {"loads[0].colour", "loads[x].mass", "loads[01].mass", "loads[0]mass", "loads[0].position",
                           "loads[-1].mass", "loads[].mass"})
-    expect_error(axis_doc(loaded_base(), bad), "sweep.axes[0].parameter", json(bad).dump(), rule);
-  expect_error(axis_doc(loaded_base(), "loads[0].position.y"), "sweep.axes[0].parameter", "\"loads[0].position.y\"",
+    expect_spec_error(axis_doc(loaded_base(), bad), "sweep.axes[0].parameter", json(bad).dump(), rule);
+  expect_spec_error(axis_doc(loaded_base(), "loads[0].position.y"), "sweep.axes[0].parameter", "\"loads[0].position.y\"",
                "a load's y cannot be a study variable: the loads of a frame must stay symmetric about the x-z plane "
                "(vary mass, position.x or position.z)");
   // A pannier: one of a pair off the centre plane; varied alone it would break the symmetry.
   json opt = {{"kind", "optimise"},
               {"base", loaded_base()},
               {"optimise", {{"variables", {{"loads[2].mass", {{"min", 0}, {"max", 8}}}}}}}};
-  expect_error(opt, "optimise.variables.loads[2].mass", "\"loads[2].mass\"",
+  expect_spec_error(opt, "optimise.variables.loads[2].mass", "\"loads[2].mass\"",
                "loads[2] is not symmetric about the x-z plane by itself (y = 0.2 m, or a rotation that tilts it "
                "sideways): varied alone it would make the bicycle asymmetric; only a load on the centre plane can "
                "be a study variable");
@@ -171,23 +157,23 @@ TEST(LoadStudySpec, NamesAreReadAgainstTheBaseLoads) {
   tilted["loads"].push_back(tilted["loads"][1]);  // its mirror image: together symmetric
   tilted["loads"][2]["rotation"] = {-0.3, 0, 0};
   ASSERT_NO_THROW(parse_bicycle(tilted, "base"));
-  expect_error(axis_doc(tilted, "loads[1].mass"), "sweep.axes[0].parameter", "\"loads[1].mass\"",
+  expect_spec_error(axis_doc(tilted, "loads[1].mass"), "sweep.axes[0].parameter", "\"loads[1].mass\"",
                "loads[1] is not symmetric about the x-z plane by itself (y = 0 m, or a rotation that tilts it "
                "sideways): varied alone it would make the bicycle asymmetric; only a load on the centre plane can "
                "be a study variable");
   // A mass is >= 0: a list's values, a range's from, a variable's min.
-  expect_error(sweep_doc(loaded_base(), {{{"parameter", "loads[0].mass"}, {"values", {5, -1}}}}),
+  expect_spec_error(sweep_doc(loaded_base(), {{{"parameter", "loads[0].mass"}, {"values", {5, -1}}}}),
                "sweep.axes[0].values[1]", "-1", "a load's mass must be >= 0 kg");
-  expect_error(sweep_doc(loaded_base(), {{{"parameter", "loads[0].mass"}, {"from", -2}, {"to", 5}, {"steps", 3}}}),
+  expect_spec_error(sweep_doc(loaded_base(), {{{"parameter", "loads[0].mass"}, {"from", -2}, {"to", 5}, {"steps", 3}}}),
                "sweep.axes[0].from", "-2", "a load's mass must be >= 0 kg");
   opt["optimise"]["variables"] = {{"loads[0].mass", {{"min", -1}, {"max", 20}}}};
-  expect_error(opt, "optimise.variables.loads[0].mass.min", "-1", "a load's mass must be >= 0 kg");
+  expect_spec_error(opt, "optimise.variables.loads[0].mass.min", "-1", "a load's mass must be >= 0 kg");
   // The base's value inside the bounds of an optimisation (it starts there).
   opt["optimise"]["variables"] = {{"loads[0].mass", {{"min", 12}, {"max", 20}}}};
-  expect_error(opt, "optimise.variables.loads[0].mass", R"({"max":20,"min":12})",
+  expect_spec_error(opt, "optimise.variables.loads[0].mass", R"({"max":20,"min":12})",
                "the base design's value 10 must lie inside [min, max]: the optimisation starts there");
   // One target once.
-  expect_error(sweep_doc(loaded_base(), {{{"parameter", "loads[0].mass"}, {"values", {1}}},
+  expect_spec_error(sweep_doc(loaded_base(), {{{"parameter", "loads[0].mass"}, {"values", {1}}},
                                          {{"parameter", "loads[0].mass"}, {"values", {2}}}}),
                "sweep.axes[1].parameter", "\"loads[0].mass\"",
                "must differ from sweep.axes[0].parameter");
@@ -195,7 +181,7 @@ TEST(LoadStudySpec, NamesAreReadAgainstTheBaseLoads) {
   // name's spelling is still checked.
   json broken = loaded_base();
   broken["loads"][0]["mass"] = -3;
-  expect_error(axis_doc(broken, "loads[0].mass"), "base.loads[0].mass", "-3", "must be >= 0");
+  expect_spec_error(axis_doc(broken, "loads[0].mass"), "base.loads[0].mass", "-3", "must be >= 0");
 }
 
 TEST(LoadStudySpec, NormalisedFormRoundTripsWithParametersFirst) {

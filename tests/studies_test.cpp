@@ -36,6 +36,7 @@
 #include "studies/job.h"
 #include "studies/runner.h"
 #include "tests/serve_process.h"
+#include "tests/spec_errors.h"
 #include "tests/temp_dir.h"
 #include "tests/test_support.h"
 
@@ -46,6 +47,8 @@ namespace bikestab::studies {
 namespace {
 
 using nlohmann::json;
+using test::expect_spec_error;
+using test::spec_error;
 using test::TempDir;
 
 constexpr const char* kJson = "application/json";
@@ -96,24 +99,6 @@ json on_multibody(json doc) {
 json without_statistics(json result) {
   result.erase("statistics");
   return result;
-}
-
-// The first broken rule of a spec.
-FieldError spec_error(const json& doc) {
-  try {
-    parse_study_spec(doc);
-  } catch (const ValidationError& e) {
-    return e.errors().at(0);
-  }
-  ADD_FAILURE() << "no error for " << doc.dump();
-  return {};
-}
-
-void expect_error(const json& doc, const std::string& field, const std::string& value, const std::string& message) {
-  const FieldError e = spec_error(doc);
-  EXPECT_EQ(e.field, field) << doc.dump();
-  EXPECT_EQ(e.value, value) << doc.dump();
-  EXPECT_EQ(e.message, message) << doc.dump();
 }
 
 struct StudyRun {
@@ -200,64 +185,64 @@ class RecordingStore : public ResultStore {
 // ---- Spec ----
 
 TEST(StudySpec, ErrorsNameTheFieldTheValueAndTheRule) {
-  expect_error({{"base", {{"preset", "benchmark"}}}}, "kind", "missing",
+  expect_spec_error({{"base", {{"preset", "benchmark"}}}}, "kind", "missing",
                "required field (\"sweep\", \"optimise\", \"sample\" or \"multistart\")");
-  expect_error({{"kind", "grid"}, {"base", {{"preset", "benchmark"}}}}, "kind", "\"grid\"",
+  expect_spec_error({{"kind", "grid"}, {"base", {{"preset", "benchmark"}}}}, "kind", "\"grid\"",
                "must be \"sweep\", \"optimise\", \"sample\" or \"multistart\"");
-  expect_error(json::array(), "study", "[]", "must be a JSON object");
+  expect_spec_error(json::array(), "study", "[]", "must be a JSON object");
 
   json doc = must_show_optimisation();
   doc["colour"] = "red";
-  expect_error(doc, "colour", "\"red\"",
+  expect_spec_error(doc, "colour", "\"red\"",
                "unknown field (allowed: kind, name, base, model, speed_range, sweep, optimise, sample, multistart)");
 
   doc = must_show_optimisation();
   doc["optimise"]["variables"]["q"] = {{"min", 0}, {"max", 1}};
-  expect_error(doc, "optimise.variables.q", R"({"max":1,"min":0})",
+  expect_spec_error(doc, "optimise.variables.q", R"({"max":1,"min":0})",
                "unknown parameter (expected one of the 26 benchmark parameters)");
 
   doc = must_show_optimisation();
   doc["optimise"]["variables"]["c"] = {{"min", 0.2}, {"max", 0.1}};
-  expect_error(doc, "optimise.variables.c.max", "0.1", "must be > optimise.variables.c.min (0.2)");
+  expect_spec_error(doc, "optimise.variables.c.max", "0.1", "must be > optimise.variables.c.min (0.2)");
 
   doc = must_show_optimisation();
   doc["optimise"]["variables"]["c"] = {{"min", 0.1}, {"max", 0.2}};
-  expect_error(doc, "optimise.variables.c", R"({"max":0.2,"min":0.1})",
+  expect_spec_error(doc, "optimise.variables.c", R"({"max":0.2,"min":0.1})",
                "the base design's value 0.08 must lie inside [min, max]: the optimisation starts there");
 
   doc = must_show_optimisation();
   doc["optimise"]["algorithm"] = "LN_FASTEST";
-  expect_error(doc, "optimise.algorithm", "\"LN_FASTEST\"",
+  expect_spec_error(doc, "optimise.algorithm", "\"LN_FASTEST\"",
                "must be the name of an NLopt algorithm, e.g. \"LN_SBPLX\", \"LN_BOBYQA\", \"GN_CRS2_LM\", "
                "\"GN_ISRES\" (docs/STUDIES.md lists them)");
 
   doc = must_show_optimisation();
   doc["optimise"]["max_evaluations"] = kMaxEvaluations + 1;
-  expect_error(doc, "optimise.max_evaluations", "100001", "must be in [1, 100000]");
+  expect_spec_error(doc, "optimise.max_evaluations", "100001", "must be in [1, 100000]");
   doc["optimise"]["max_evaluations"] = 2.5;
-  expect_error(doc, "optimise.max_evaluations", "2.5", "must be a whole number");
+  expect_spec_error(doc, "optimise.max_evaluations", "2.5", "must be a whole number");
 
   doc = must_show_optimisation();
   doc["optimise"]["objective"] = "speed";
-  expect_error(doc, "optimise.objective", "\"speed\"",
+  expect_spec_error(doc, "optimise.objective", "\"speed\"",
                "must be \"stable_range\", \"weave_speed\", \"capsize_speed\" or \"max_stable_lean\"");
 
   doc = must_show_optimisation();
   doc["optimise"]["constraints"] = {{"weave_speed", {{"min", 5}, {"max", 4}}}};
-  expect_error(doc, "optimise.constraints.weave_speed.max", "4", "must be >= optimise.constraints.weave_speed.min (5)");
+  expect_spec_error(doc, "optimise.constraints.weave_speed.max", "4", "must be >= optimise.constraints.weave_speed.min (5)");
 
   doc = must_show_optimisation();
   doc["speed_range"] = {3, 2};
-  expect_error(doc, "speed_range[1]", "2", "must be > speed_range[0] (3)");
+  expect_spec_error(doc, "speed_range[1]", "2", "must be > speed_range[0] (3)");
   doc["speed_range"] = {0, 101};
-  expect_error(doc, "speed_range[1]", "101", "speed must be a finite number of m/s in [0, 100]");
+  expect_spec_error(doc, "speed_range[1]", "101", "speed must be a finite number of m/s in [0, 100]");
 
   doc = must_show_optimisation();
   doc["base"] = {{"preset", "benchmark"}, {"overrides", {{"zB", 0.1}}}};
-  expect_error(doc, "base.overrides.zB", "0.1", "mass centre must be above the ground: z < 0 (z points down)");
+  expect_spec_error(doc, "base.overrides.zB", "0.1", "mass centre must be above the ground: z < 0 (z points down)");
   doc["base"] = {{"parameters", params_to_json(benchmark())}};
   doc["base"]["parameters"]["zB"] = 0.1;
-  expect_error(doc, "base.parameters.zB", "0.1", "mass centre must be above the ground: z < 0 (z points down)");
+  expect_spec_error(doc, "base.parameters.zB", "0.1", "mass centre must be above the ground: z < 0 (z points down)");
 
   doc = must_show_optimisation();
   doc["base"] = {{"preset", "sevilla-thesis"}};
@@ -265,36 +250,36 @@ TEST(StudySpec, ErrorsNameTheFieldTheValueAndTheRule) {
 
   doc = must_show_optimisation();
   doc["sweep"] = trail_by_tilt_sweep()["sweep"];
-  expect_error(doc, "sweep", doc["sweep"].dump(), "not allowed in a study of kind \"optimise\"");
+  expect_spec_error(doc, "sweep", doc["sweep"].dump(), "not allowed in a study of kind \"optimise\"");
 }
 
 TEST(StudySpec, SweepErrors) {
   json doc = trail_by_tilt_sweep();
   doc["sweep"]["axes"][0]["steps"] = 201;
   doc["sweep"]["axes"][1]["steps"] = 201;
-  expect_error(doc, "sweep.axes", "40401 grid points", "at most 40000 grid points per sweep");
+  expect_spec_error(doc, "sweep.axes", "40401 grid points", "at most 40000 grid points per sweep");
 
   doc = trail_by_tilt_sweep();
   doc["sweep"]["axes"][1]["parameter"] = "c";
-  expect_error(doc, "sweep.axes[1].parameter", "\"c\"", "must differ from sweep.axes[0].parameter");
+  expect_spec_error(doc, "sweep.axes[1].parameter", "\"c\"", "must differ from sweep.axes[0].parameter");
 
   doc = trail_by_tilt_sweep();
   doc["sweep"]["axes"][0]["values"] = {0.1};
-  expect_error(doc, "sweep.axes[0]", doc["sweep"]["axes"][0].dump(),
+  expect_spec_error(doc, "sweep.axes[0]", doc["sweep"]["axes"][0].dump(),
                "give either \"values\" (a list) or \"from\", \"to\" and \"steps\"");
 
   doc = trail_by_tilt_sweep();
   doc["sweep"]["axes"][0]["steps"] = 1;
-  expect_error(doc, "sweep.axes[0].steps", "1", "must be in [2, 40000]");
+  expect_spec_error(doc, "sweep.axes[0].steps", "1", "must be in [2, 40000]");
 
   doc = trail_by_tilt_sweep();
   doc["sweep"]["axes"][0] = {{"parameter", "trail"}, {"values", {0.1}}};
-  expect_error(doc, "sweep.axes[0].parameter", "\"trail\"",
+  expect_spec_error(doc, "sweep.axes[0].parameter", "\"trail\"",
                "must be the name of one of the 26 benchmark parameters (w, c, lam, ..., IFyy)");
 
   doc = trail_by_tilt_sweep();
   doc["sweep"]["axes"] = json::array();
-  expect_error(doc, "sweep.axes", "[]", "must be a list of 1 to 26 axes, one parameter each");
+  expect_spec_error(doc, "sweep.axes", "[]", "must be a list of 1 to 26 axes, one parameter each");
 }
 
 TEST(StudySpec, ReportsEveryIndependentErrorAtOnce) {

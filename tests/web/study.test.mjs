@@ -133,4 +133,32 @@ run('study', async (t) => {
   const summary = await t.text('#study-summary');
   t.check('the summary counts 64 designs', /^64 designs \(sobol, seed 1\)/.test(summary), summary);
   await t.shot('sample-result', page.locator('#studies-panel'));
+
+  // a multi-start optimisation: 3 runs of at most 25 evaluations from Sobol starts over the trail
+  await page.locator('#study-kind').selectOption('multistart');
+  t.check('the multi-start form asks for the number of starts', await page.locator('#study-starts').isVisible());
+  await page.locator('#study-objective').selectOption('stable_range');
+  await page.locator('#study-vars .var-min').first().fill('0.02');
+  await page.locator('#study-vars .var-max').first().fill('0.2');
+  await page.locator('#study-max-evals').fill('25');
+  await page.locator('#study-starts').fill('3');
+  await page.locator('#study-start').click();
+  // the sample's result stays on show until the multi-start's replaces it
+  await page.waitForFunction(() => / runs of /.test(document.getElementById('study-summary').textContent)
+    || document.getElementById('study-error').textContent !== '' || document.getElementById('study-progress').dataset.status === 'failed');
+  t.check('the multi-start succeeds', (await page.locator('#study-progress').getAttribute('data-status')) === 'succeeded', await t.text('#study-error'));
+  const runRows = await page.locator('#study-sampled-result table tbody tr').count();
+  t.check('its table has one row a run', runRows === 3, String(runRows));
+  const msSummary = await t.text('#study-summary');
+  t.check('the summary names the runs and the best', /^3 runs of LN_SBPLX; best: run [0-2], stable range [0-9.]+ m\/s\.$/.test(msSummary), msSummary);
+  // the best run's objective is the largest of the runs' (the API's own answer, read back)
+  const best = await page.evaluate(async () => {
+    const list = await (await fetch('/api/v1/studies')).json();
+    const id = Math.max(...list.map((s) => s.id));  // the newest: this multi-start
+    return (await (await fetch(`/api/v1/studies/${id}/result`)).json());
+  });
+  const runBest = Math.max(...best.runs.map((r) => r.best.objective));
+  t.check('the page shows the best of the runs', best.kind === 'multistart' && best.best.objective === runBest
+    && msSummary.includes(`run ${best.best_run}`), JSON.stringify({ best_run: best.best_run, runBest }));
+  await t.shot('multistart-result', page.locator('#studies-panel'));
 });

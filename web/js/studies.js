@@ -106,9 +106,13 @@ export class Studies {
   onKind() {
     const opt = this.kind() !== 'sweep';  // optimise, sample: variables with bounds
     for (const el of document.querySelectorAll('#study-form .opt-only')) el.hidden = !opt;
+    for (const el of document.querySelectorAll('#study-form .multistart-only')) el.hidden = this.kind() !== 'multistart';
     let help = opt
       ? 'The optimiser changes the chosen parameters within their bounds, starting from the bicycle in the editor.'
       : 'The sweep evaluates the band over a grid of one or two parameters, starting from the bicycle in the editor.';
+    if (this.kind() === 'multistart') {
+      help = 'One local search (Subplex) from each of "Starts" scrambled Sobol starts within the bounds, each with "Max evaluations"; the best of all runs.';
+    }
     if (this.kind() === 'sample') {
       help = 'A scrambled Sobol sample of designs (as many as "Max evaluations") over the chosen bounds, with the statistics of each objective.';
     }
@@ -243,6 +247,20 @@ export class Studies {
           designs: Number($('study-max-evals').value),
           seed: Number($('study-seed').value),
           objective: $('study-objective').value,
+        },
+      };
+    }
+    if (this.kind() === 'multistart') {
+      return {
+        ...common,
+        multistart: {
+          variables: Object.fromEntries(items.map((v) => [v.name, { min: v.min, max: v.max }])),
+          objective: $('study-objective').value,
+          max_evaluations: Number($('study-max-evals').value),
+          seed: Number($('study-seed').value),
+          starts: Number($('study-starts').value),
+          sampling: 'sobol',
+          algorithm: 'LN_SBPLX',  // local searches (Subplex) from the starts; one global search is "optimise"
         },
       };
     }
