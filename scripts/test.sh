@@ -2,7 +2,7 @@
 # Installs what is missing, builds Release and the sanitizer build (address + undefined),
 # lints with clang-tidy after the Release build (scripts/lint.sh), runs every test with ctest
 # in both, then runs each libFuzzer target for BIKESTAB_FUZZ_SECONDS (20) on its seed corpus
-# (scripts/fuzz.sh, docs/FUZZING.md; the targets come from the clang sanitizer build), and
+# (scripts/fuzz.sh, docs/FUZZING.md; from a clang sanitizer build when it has them), and
 # exits non-zero on any failure (a lint failure or a fuzzer's finding too; the tests run regardless).
 set -euo pipefail
 cd "$(dirname "$0")/.."
