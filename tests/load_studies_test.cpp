@@ -21,7 +21,7 @@
 #include "store/studies_store.h"
 #include "studies/runner.h"
 #include "studies/sampled.h"
-#include "tests/spec_errors.h"
+#include "tests/study_checks.h"
 #include "tests/temp_dir.h"
 #include "tests/test_support.h"
 
@@ -32,6 +32,8 @@ namespace bikestab::studies {
 namespace {
 
 using nlohmann::json;
+using test::bits;
+using test::expect_same_bits;
 using test::expect_spec_error;
 using test::spec_error;
 using test::TempDir;
@@ -79,27 +81,9 @@ Evaluation direct(const Params& p, Model model, const SpeedRange& range) {
   return evaluate_design({{{}, p}, model}, range, ws);
 }
 
-std::uint64_t bits(double x) {
-  return std::bit_cast<std::uint64_t>(x);
-}
-std::optional<std::uint64_t> bits(const std::optional<double>& x) {
-  return x ? std::optional(bits(*x)) : std::nullopt;
-}
 
 void expect_same_params(const Params& a, const Params& b, const std::string& what) {
   for (std::size_t i = 0; i < Params::kCount; ++i) EXPECT_EQ(bits(a[i]), bits(b[i])) << what << " " << kParamNames[i];
-}
-
-void expect_same_bits(const Evaluation& a, const Evaluation& b, const std::string& what) {
-  ASSERT_EQ(a.realisable, b.realisable) << what;
-  ASSERT_EQ(a.stable_intervals.size(), b.stable_intervals.size()) << what;
-  for (std::size_t i = 0; i < a.stable_intervals.size(); ++i) {
-    EXPECT_EQ(bits(a.stable_intervals[i].lo), bits(b.stable_intervals[i].lo)) << what;
-    EXPECT_EQ(bits(a.stable_intervals[i].hi), bits(b.stable_intervals[i].hi)) << what;
-  }
-  EXPECT_EQ(bits(a.weave_speed), bits(b.weave_speed)) << what;
-  EXPECT_EQ(bits(a.capsize_speed), bits(b.capsize_speed)) << what;
-  EXPECT_EQ(bits(a.margin), bits(b.margin)) << what;
 }
 
 struct StudyRun {
@@ -132,23 +116,23 @@ TEST(LoadStudySpec, NamesAreReadAgainstTheBaseLoads) {
     return sweep_doc(base, {{{"parameter", name}, {"values", {1, 2}}}});
   };
   expect_spec_error(axis_doc(loaded_base(), "loads[4].mass"), "sweep.axes[0].parameter", "\"loads[4].mass\"",
-               "no such load: the base design has 4 loads: loads[0] to loads[3]");
+                    "no such load: the base design has 4 loads: loads[0] to loads[3]");
   expect_spec_error(axis_doc({{"preset", "benchmark"}}, "loads[0].mass"), "sweep.axes[0].parameter", "\"loads[0].mass\"",
-               "no such load: the base design has no loads (give them in base.loads)");
+                    "no such load: the base design has no loads (give them in base.loads)");
   for (const char* bad : {"loads[0].colour", "loads[x].mass", "loads[01].mass", "loads[0]mass", "loads[0].position",
                           "loads[-1].mass", "loads[].mass"})
     expect_spec_error(axis_doc(loaded_base(), bad), "sweep.axes[0].parameter", json(bad).dump(), rule);
   expect_spec_error(axis_doc(loaded_base(), "loads[0].position.y"), "sweep.axes[0].parameter", "\"loads[0].position.y\"",
-               "a load's y cannot be a study variable: the loads of a frame must stay symmetric about the x-z plane "
-               "(vary mass, position.x or position.z)");
+                    "a load's y cannot be a study variable: the loads of a frame must stay symmetric about the x-z plane "
+                    "(vary mass, position.x or position.z)");
   // A pannier: one of a pair off the centre plane; varied alone it would break the symmetry.
   json opt = {{"kind", "optimise"},
               {"base", loaded_base()},
               {"optimise", {{"variables", {{"loads[2].mass", {{"min", 0}, {"max", 8}}}}}}}};
   expect_spec_error(opt, "optimise.variables.loads[2].mass", "\"loads[2].mass\"",
-               "loads[2] is not symmetric about the x-z plane by itself (y = 0.2 m, or a rotation that tilts it "
-               "sideways): varied alone it would make the bicycle asymmetric; only a load on the centre plane can "
-               "be a study variable");
+                    "loads[2] is not symmetric about the x-z plane by itself (y = 0.2 m, or a rotation that tilts it "
+                    "sideways): varied alone it would make the bicycle asymmetric; only a load on the centre plane can "
+                    "be a study variable");
   // A rotation about x tilts the basket sideways: its products of inertia Ixy, Iyz.
   json tilted = loaded_base();
   tilted["loads"][1]["rotation"] = {0.3, 0, 0};
@@ -158,25 +142,25 @@ TEST(LoadStudySpec, NamesAreReadAgainstTheBaseLoads) {
   tilted["loads"][2]["rotation"] = {-0.3, 0, 0};
   ASSERT_NO_THROW(parse_bicycle(tilted, "base"));
   expect_spec_error(axis_doc(tilted, "loads[1].mass"), "sweep.axes[0].parameter", "\"loads[1].mass\"",
-               "loads[1] is not symmetric about the x-z plane by itself (y = 0 m, or a rotation that tilts it "
-               "sideways): varied alone it would make the bicycle asymmetric; only a load on the centre plane can "
-               "be a study variable");
+                    "loads[1] is not symmetric about the x-z plane by itself (y = 0 m, or a rotation that tilts it "
+                    "sideways): varied alone it would make the bicycle asymmetric; only a load on the centre plane can "
+                    "be a study variable");
   // A mass is >= 0: a list's values, a range's from, a variable's min.
   expect_spec_error(sweep_doc(loaded_base(), {{{"parameter", "loads[0].mass"}, {"values", {5, -1}}}}),
-               "sweep.axes[0].values[1]", "-1", "a load's mass must be >= 0 kg");
+                    "sweep.axes[0].values[1]", "-1", "a load's mass must be >= 0 kg");
   expect_spec_error(sweep_doc(loaded_base(), {{{"parameter", "loads[0].mass"}, {"from", -2}, {"to", 5}, {"steps", 3}}}),
-               "sweep.axes[0].from", "-2", "a load's mass must be >= 0 kg");
+                    "sweep.axes[0].from", "-2", "a load's mass must be >= 0 kg");
   opt["optimise"]["variables"] = {{"loads[0].mass", {{"min", -1}, {"max", 20}}}};
   expect_spec_error(opt, "optimise.variables.loads[0].mass.min", "-1", "a load's mass must be >= 0 kg");
   // The base's value inside the bounds of an optimisation (it starts there).
   opt["optimise"]["variables"] = {{"loads[0].mass", {{"min", 12}, {"max", 20}}}};
   expect_spec_error(opt, "optimise.variables.loads[0].mass", R"({"max":20,"min":12})",
-               "the base design's value 10 must lie inside [min, max]: the optimisation starts there");
+                    "the base design's value 10 must lie inside [min, max]: the optimisation starts there");
   // One target once.
   expect_spec_error(sweep_doc(loaded_base(), {{{"parameter", "loads[0].mass"}, {"values", {1}}},
                                          {{"parameter", "loads[0].mass"}, {"values", {2}}}}),
-               "sweep.axes[1].parameter", "\"loads[0].mass\"",
-               "must differ from sweep.axes[0].parameter");
+                    "sweep.axes[1].parameter", "\"loads[0].mass\"",
+                    "must differ from sweep.axes[0].parameter");
   // Not a study variable of a base that fails to read: its own error comes first, and the
   // name's spelling is still checked.
   json broken = loaded_base();

@@ -36,7 +36,7 @@
 #include "studies/job.h"
 #include "studies/runner.h"
 #include "tests/serve_process.h"
-#include "tests/spec_errors.h"
+#include "tests/study_checks.h"
 #include "tests/temp_dir.h"
 #include "tests/test_support.h"
 
@@ -47,6 +47,8 @@ namespace bikestab::studies {
 namespace {
 
 using nlohmann::json;
+using test::bits;
+using test::expect_same_bits;
 using test::expect_spec_error;
 using test::spec_error;
 using test::TempDir;
@@ -146,25 +148,6 @@ bool same_bits(const Canonical& a, const Canonical& b) {
   return std::bit_cast<std::uint64_t>(a.g) == std::bit_cast<std::uint64_t>(b.g);
 }
 
-std::uint64_t bits(double x) {
-  return std::bit_cast<std::uint64_t>(x);
-}
-std::optional<std::uint64_t> bits(const std::optional<double>& x) {
-  return x ? std::optional(bits(*x)) : std::nullopt;
-}
-
-// Two evaluations hold the same numbers, bit for bit.
-void expect_same_bits(const Evaluation& a, const Evaluation& b, const std::string& what) {
-  EXPECT_EQ(a.realisable, b.realisable) << what;
-  ASSERT_EQ(a.stable_intervals.size(), b.stable_intervals.size()) << what;
-  for (std::size_t i = 0; i < a.stable_intervals.size(); ++i) {
-    EXPECT_EQ(bits(a.stable_intervals[i].lo), bits(b.stable_intervals[i].lo)) << what;
-    EXPECT_EQ(bits(a.stable_intervals[i].hi), bits(b.stable_intervals[i].hi)) << what;
-  }
-  EXPECT_EQ(bits(a.weave_speed), bits(b.weave_speed)) << what;
-  EXPECT_EQ(bits(a.capsize_speed), bits(b.capsize_speed)) << what;
-  EXPECT_EQ(bits(a.margin), bits(b.margin)) << what;
-}
 
 // A ResultStore in memory that records what the pipeline asks of it.
 class RecordingStore : public ResultStore {
@@ -186,20 +169,20 @@ class RecordingStore : public ResultStore {
 
 TEST(StudySpec, ErrorsNameTheFieldTheValueAndTheRule) {
   expect_spec_error({{"base", {{"preset", "benchmark"}}}}, "kind", "missing",
-               "required field (\"sweep\", \"optimise\", \"sample\" or \"multistart\")");
+                    "required field (\"sweep\", \"optimise\", \"sample\" or \"multistart\")");
   expect_spec_error({{"kind", "grid"}, {"base", {{"preset", "benchmark"}}}}, "kind", "\"grid\"",
-               "must be \"sweep\", \"optimise\", \"sample\" or \"multistart\"");
+                    "must be \"sweep\", \"optimise\", \"sample\" or \"multistart\"");
   expect_spec_error(json::array(), "study", "[]", "must be a JSON object");
 
   json doc = must_show_optimisation();
   doc["colour"] = "red";
   expect_spec_error(doc, "colour", "\"red\"",
-               "unknown field (allowed: kind, name, base, model, speed_range, sweep, optimise, sample, multistart)");
+                    "unknown field (allowed: kind, name, base, model, speed_range, sweep, optimise, sample, multistart)");
 
   doc = must_show_optimisation();
   doc["optimise"]["variables"]["q"] = {{"min", 0}, {"max", 1}};
   expect_spec_error(doc, "optimise.variables.q", R"({"max":1,"min":0})",
-               "unknown parameter (expected one of the 26 benchmark parameters)");
+                    "unknown parameter (expected one of the 26 benchmark parameters)");
 
   doc = must_show_optimisation();
   doc["optimise"]["variables"]["c"] = {{"min", 0.2}, {"max", 0.1}};
@@ -208,13 +191,13 @@ TEST(StudySpec, ErrorsNameTheFieldTheValueAndTheRule) {
   doc = must_show_optimisation();
   doc["optimise"]["variables"]["c"] = {{"min", 0.1}, {"max", 0.2}};
   expect_spec_error(doc, "optimise.variables.c", R"({"max":0.2,"min":0.1})",
-               "the base design's value 0.08 must lie inside [min, max]: the optimisation starts there");
+                    "the base design's value 0.08 must lie inside [min, max]: the optimisation starts there");
 
   doc = must_show_optimisation();
   doc["optimise"]["algorithm"] = "LN_FASTEST";
   expect_spec_error(doc, "optimise.algorithm", "\"LN_FASTEST\"",
-               "must be the name of an NLopt algorithm, e.g. \"LN_SBPLX\", \"LN_BOBYQA\", \"GN_CRS2_LM\", "
-               "\"GN_ISRES\" (docs/STUDIES.md lists them)");
+                    "must be the name of an NLopt algorithm, e.g. \"LN_SBPLX\", \"LN_BOBYQA\", \"GN_CRS2_LM\", "
+                    "\"GN_ISRES\" (docs/STUDIES.md lists them)");
 
   doc = must_show_optimisation();
   doc["optimise"]["max_evaluations"] = kMaxEvaluations + 1;
@@ -225,7 +208,7 @@ TEST(StudySpec, ErrorsNameTheFieldTheValueAndTheRule) {
   doc = must_show_optimisation();
   doc["optimise"]["objective"] = "speed";
   expect_spec_error(doc, "optimise.objective", "\"speed\"",
-               "must be \"stable_range\", \"weave_speed\", \"capsize_speed\" or \"max_stable_lean\"");
+                    "must be \"stable_range\", \"weave_speed\", \"capsize_speed\" or \"max_stable_lean\"");
 
   doc = must_show_optimisation();
   doc["optimise"]["constraints"] = {{"weave_speed", {{"min", 5}, {"max", 4}}}};
@@ -266,7 +249,7 @@ TEST(StudySpec, SweepErrors) {
   doc = trail_by_tilt_sweep();
   doc["sweep"]["axes"][0]["values"] = {0.1};
   expect_spec_error(doc, "sweep.axes[0]", doc["sweep"]["axes"][0].dump(),
-               "give either \"values\" (a list) or \"from\", \"to\" and \"steps\"");
+                    "give either \"values\" (a list) or \"from\", \"to\" and \"steps\"");
 
   doc = trail_by_tilt_sweep();
   doc["sweep"]["axes"][0]["steps"] = 1;
@@ -275,7 +258,7 @@ TEST(StudySpec, SweepErrors) {
   doc = trail_by_tilt_sweep();
   doc["sweep"]["axes"][0] = {{"parameter", "trail"}, {"values", {0.1}}};
   expect_spec_error(doc, "sweep.axes[0].parameter", "\"trail\"",
-               "must be the name of one of the 26 benchmark parameters (w, c, lam, ..., IFyy)");
+                    "must be the name of one of the 26 benchmark parameters (w, c, lam, ..., IFyy)");
 
   doc = trail_by_tilt_sweep();
   doc["sweep"]["axes"] = json::array();
