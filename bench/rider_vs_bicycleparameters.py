@@ -23,15 +23,8 @@ import tempfile
 import time
 import warnings
 
-for var in ('YEADON_SRC', 'DTK_SRC', 'BP_SRC'):
-    if os.environ.get(var):
-        sys.path.insert(0, os.path.abspath(os.environ[var]))
-os.environ.setdefault('MPLBACKEND', 'Agg')
-sys.modules.setdefault('plotly', None)
-
-with contextlib.redirect_stdout(sys.stderr), warnings.catch_warnings():
-    warnings.simplefilter('ignore')
-    import bicycleparameters as bp
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'tests', 'rider'))
+from peer_imports import bp  # noqa: E402
 
 
 def main():

@@ -28,19 +28,10 @@ import sys
 import tempfile
 import warnings
 
-for var in ('YEADON_SRC', 'DTK_SRC', 'BP_SRC'):
-    if os.environ.get(var):
-        sys.path.insert(0, os.path.abspath(os.environ[var]))
-os.environ.setdefault('MPLBACKEND', 'Agg')
-sys.modules.setdefault('plotly', None)
-
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from peer_imports import bp, yeadon  # noqa: E402
 import numpy as np  # noqa: E402
-import yeadon  # noqa: E402
-
-with contextlib.redirect_stdout(sys.stderr), warnings.catch_warnings():
-    warnings.simplefilter('ignore')
-    import bicycleparameters as bp  # noqa: E402
-    from bicycleparameters.io import remove_uncertainties  # noqa: E402
+from bicycleparameters.io import remove_uncertainties  # noqa: E402
 
 KEYS = ['w', 'c', 'lam', 'g', 'rR', 'mR', 'IRxx', 'IRyy', 'xB', 'zB', 'mB', 'IBxx', 'IByy',
         'IBzz', 'IBxz', 'xH', 'zH', 'mH', 'IHxx', 'IHyy', 'IHzz', 'IHxz', 'rF', 'mF', 'IFxx', 'IFyy']

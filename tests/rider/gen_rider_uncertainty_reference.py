@@ -23,18 +23,9 @@ import sys
 import tempfile
 import warnings
 
-for var in ('YEADON_SRC', 'DTK_SRC', 'BP_SRC'):
-    if os.environ.get(var):
-        sys.path.insert(0, os.path.abspath(os.environ[var]))
-os.environ.setdefault('MPLBACKEND', 'Agg')
-sys.modules.setdefault('plotly', None)
-
-import yeadon  # noqa: E402
-
-with contextlib.redirect_stdout(sys.stderr), warnings.catch_warnings():
-    warnings.simplefilter('ignore')
-    import bicycleparameters as bp  # noqa: E402
-    from bicycleparameters import geometry as bpgeom  # noqa: E402
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from peer_imports import bp, yeadon  # noqa: E402
+from bicycleparameters import geometry as bpgeom  # noqa: E402
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from bicycleparameters_reference import lam_linear  # noqa: E402
 
