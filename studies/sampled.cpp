@@ -23,10 +23,6 @@ json values_json(const std::vector<Variable>& variables, const std::vector<doubl
   return out;
 }
 
-Params with_values(const StudySpec& spec, const std::vector<Variable>& variables, const std::vector<double>& x) {
-  return spec.params_at(variables, x);
-}
-
 // The evaluation a point's JSON holds (evaluation_to_json's members; the errors are not needed).
 Evaluation evaluation_from_json(const json& j) {
   Evaluation e;
@@ -86,7 +82,7 @@ std::vector<double> sample_values(const StudySpec& spec, std::size_t item) {
 
 json sample_point(const StudySpec& spec, std::size_t item, DesignEvaluator& evaluate) {
   const std::vector<double> x = sample_values(spec, item);
-  const Evaluation e = evaluate(with_values(spec, spec.sample.variables, x));
+  const Evaluation e = evaluate(spec.params_at(spec.sample.variables, x));
   json out = evaluation_to_json(e);
   out["values"] = values_json(spec.sample.variables, x);
   if (e.realisable) out["stable_range"] = stable_length(e.stable_intervals, spec.speed_range);
@@ -238,7 +234,7 @@ json ItemsAccumulator::finish() const {
   const json& b = best_run_json_.at("best");
   std::vector<double> x;
   for (const auto& v : o.variables) x.push_back(b.at("variables").at(v.name()).get<double>());
-  const Params p = with_values(spec_, o.variables, x);
+  const Params p = spec_.params_at(o.variables, x);
   DesignRecord best{p, evaluate(p), {}, b.at("evaluation").get<int>(), x};
   best.score = score(best.evaluation, o, spec_.speed_range);
   json report = design_report(spec_, best, kResultSpeeds);
